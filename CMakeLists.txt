@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.22)
+project(duet VERSION 0.1.0 LANGUAGES CXX)
+
+# Options default on only when duet is the top-level project (as fmt does).
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(DUET_TOP_LEVEL ON)
+else()
+  set(DUET_TOP_LEVEL OFF)
+endif()
+option(DUET_BUILD_TESTS "Build the GoogleTest suites" ${DUET_TOP_LEVEL})
+option(DUET_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${DUET_TOP_LEVEL})
+option(DUET_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(DUET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DUET_WERROR "Treat warnings as errors" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d video)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+
+include(cmake/DuetHelpers.cmake)
+if(DUET_BUILD_FUZZERS)
+  # Coverage instrumentation for every library the fuzzers link.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
+# Stages, bottom to top (DEVELOPERS.md). A stage links only the stages below it.
+duet_add_stage(io)
+duet_add_stage(model DEPENDS io)
+duet_add_stage(decode DEPENDS model io)
+duet_add_stage(vision DEPENDS io OPENCV)
+duet_add_stage(render DEPENDS vision io OPENCV)
+duet_add_stage(track DEPENDS render vision decode model io OPENCV)
+duet_add_stage(segment DEPENDS track decode model io)
+
+add_library(duet_all INTERFACE)
+target_link_libraries(duet_all INTERFACE ${DUET_STAGE_TARGETS})
+add_library(duet::duet ALIAS duet_all)
+
+file(GLOB DUET_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(duet ${DUET_CLI_SOURCES})
+target_link_libraries(duet PRIVATE duet_all CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+                                    ${OpenCV_LIBS})
+target_compile_definitions(duet PRIVATE DUET_VERSION="${PROJECT_VERSION}"
+                                        DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+duet_set_warnings(duet)
+set_target_properties(duet PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+if(DUET_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(DUET_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+if(DUET_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
+
+include(GNUInstallDirs)
+install(TARGETS duet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ${DUET_STAGE_TARGETS} duet_all EXPORT duetTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/duet DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT duetTargets NAMESPACE duet:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/duet)

@@ -1,0 +1,58 @@
+// Plain functions on MotionClip: resampling, gap filling, scene normalisation, selection
+// (SPEC §2 "Frame rate", "Scene normalisation", "Missing data").
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "duet/io/motion_clip.hpp"
+
+namespace duet {
+
+/// Resamples to target_fps by linear interpolation in time (frame 0 kept at t = 0; the last
+/// output frame is the last whose time is within the source's span). Throws InvalidArgument
+/// for a non-positive rate or an empty clip.
+MotionClip resample(const MotionClip& clip, double target_fps);
+
+/// One run of missing values of one point, frames [first, last] inclusive.
+struct Gap {
+  std::string point;
+  Eigen::Index first_frame = 0;
+  Eigen::Index last_frame = 0;
+  bool at_edge = false;  ///< touches the start or end: held from the nearest value, not interpolated
+};
+struct GapReport {
+  std::vector<Gap> gaps;
+  Eigen::Index filled_samples = 0;  ///< point-frames filled
+  bool empty() const { return gaps.empty(); }
+};
+
+/// Finds the gaps (any NaN/inf coordinate makes the point missing at that frame).
+GapReport find_gaps(const MotionClip& clip);
+/// Fills every gap by linear interpolation between the nearest present frames (edges held),
+/// as the thesis did by hand (§4.2). Throws NumericalError for a point missing in every frame.
+GapReport fill_gaps(MotionClip& clip);
+
+/// A rigid motion of the scene: rotation about the vertical (Y) axis, then a translation.
+/// x' = rotation · x + translation_mm.
+struct SceneTransform {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();
+  SceneTransform inverse() const;
+};
+
+/// The transform that puts the root of `clip` at frame 0 on the origin (ground height kept)
+/// facing +Z. `root` names the root point, `left`/`right` two points across the body (hips or
+/// shoulders) whose perpendicular on the ground is the facing direction.
+SceneTransform normalising_transform(const MotionClip& clip, const std::string& root,
+                                     const std::string& left, const std::string& right);
+/// Chooses root/left/right from the point names it knows (CMU BVH, CMU ASF, hhi, body vertices).
+SceneTransform normalising_transform(const MotionClip& clip);
+
+MotionClip transformed(const MotionClip& clip, const SceneTransform& transform);
+
+/// Keeps frames [first, first + count) (count < 0: to the end).
+MotionClip slice_frames(const MotionClip& clip, Eigen::Index first, Eigen::Index count = -1);
+
+}  // namespace duet

@@ -1,0 +1,57 @@
+#include "test_support.hpp"
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace duet::test {
+
+std::filesystem::path data_dir() {
+  if (const char* env = std::getenv("DUET_DATA"); env != nullptr && *env != '\0') return env;
+  return DUET_TEST_DATA_DEFAULT;
+}
+std::filesystem::path fixtures_dir() { return DUET_FIXTURES_DIR; }
+std::filesystem::path reference_dir() { return DUET_REFERENCE_DIR; }
+std::filesystem::path duet_binary() { return DUET_BINARY; }
+
+TempDir::TempDir() {
+  std::random_device device;
+  std::mt19937_64 rng(device());
+  path_ = std::filesystem::temp_directory_path() /
+          ("duet-test-" + std::to_string(rng() % 1000000000ULL));
+  std::filesystem::create_directories(path_);
+}
+TempDir::~TempDir() {
+  std::error_code ignored;
+  std::filesystem::remove_all(path_, ignored);
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+int run_command(const std::string& command, std::string* output) {
+  std::string full = command + " 2>&1";
+  FILE* pipe = ::popen(full.c_str(), "r");
+  if (pipe == nullptr) return -1;
+  std::array<char, 4096> buffer{};
+  std::string text;
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) text += buffer.data();
+  int status = ::pclose(pipe);
+  if (output != nullptr) *output = text;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace duet::test
