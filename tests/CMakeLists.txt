@@ -1,30 +1,37 @@
-# One GoogleTest executable per stage, from tests/<stage>/*_test.cpp.
+# One GoogleTest executable per test file: tests/<stage>/<name>_test.cpp -> <stage>_<name>_test,
+# linked against its stage (tests/cli/ against everything). CTest discovers each test case.
 if(DEFINED ENV{DUET_DATA})
   set(DUET_TEST_DATA "$ENV{DUET_DATA}")
 else()
   get_filename_component(DUET_TEST_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 endif()
 
+add_library(duet_test_support STATIC test_support.cpp)
+target_include_directories(duet_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(duet_test_support PUBLIC GTest::gtest GTest::gmock)
+target_compile_definitions(duet_test_support PRIVATE
+  DUET_TEST_DATA_DEFAULT="${DUET_TEST_DATA}"
+  DUET_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  DUET_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference"
+  DUET_BINARY="$<TARGET_FILE:duet>")
+duet_set_warnings(duet_test_support)
+
 foreach(stage IN ITEMS io model decode vision render track segment cli)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*_test.cpp)
-  if(NOT test_sources)
-    continue()
-  endif()
-  add_executable(${stage}_tests ${test_sources} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
-  target_include_directories(${stage}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  if(stage STREQUAL "cli")
-    target_link_libraries(${stage}_tests PRIVATE duet_all GTest::gtest_main GTest::gmock)
-    add_dependencies(${stage}_tests duet)
-  else()
-    target_link_libraries(${stage}_tests PRIVATE duet_${stage} GTest::gtest_main GTest::gmock)
-  endif()
-  target_compile_definitions(${stage}_tests PRIVATE
-    DUET_TEST_DATA_DEFAULT="${DUET_TEST_DATA}"
-    DUET_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-    DUET_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference"
-    DUET_BINARY="$<TARGET_FILE:duet>")
-  duet_set_warnings(${stage}_tests)
-  gtest_discover_tests(${stage}_tests
-    PROPERTIES ENVIRONMENT "DUET_DATA=${DUET_TEST_DATA}" LABELS "unit;${stage}"
-    DISCOVERY_TIMEOUT 60)
+  foreach(source IN LISTS test_sources)
+    get_filename_component(name ${source} NAME_WE)
+    set(target ${stage}_${name})
+    add_executable(${target} ${source})
+    if(stage STREQUAL "cli" OR NOT TARGET duet_${stage})
+      target_link_libraries(${target} PRIVATE duet_all)
+      add_dependencies(${target} duet)
+    else()
+      target_link_libraries(${target} PRIVATE duet_${stage})
+    endif()
+    target_link_libraries(${target} PRIVATE duet_test_support GTest::gtest_main)
+    duet_set_warnings(${target})
+    gtest_discover_tests(${target}
+      PROPERTIES ENVIRONMENT "DUET_DATA=${DUET_TEST_DATA}" LABELS "unit;${stage}"
+      DISCOVERY_TIMEOUT 60)
+  endforeach()
 endforeach()
