@@ -6,8 +6,14 @@ function(duet_set_warnings target)
   if(MSVC)
     target_compile_options(${target} PRIVATE /W4)
   else()
-    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
-                                             -Wno-deprecated-enum-enum-conversion)
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      # OpenCV's headers mix enum types in arithmetic; GCC 12 warns about it in C++20.
+      target_compile_options(${target} PRIVATE -Wshadow=local -Wno-deprecated-enum-enum-conversion)
+    else()
+      target_compile_options(${target} PRIVATE -Wshadow-uncaptured-local
+                                               -Wno-deprecated-enum-enum-conversion)
+    endif()
     if(DUET_WERROR)
       target_compile_options(${target} PRIVATE -Werror)
     endif()

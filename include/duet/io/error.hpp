@@ -19,8 +19,12 @@ class Error : public std::runtime_error {
 /// Where in a file a parse error was found: a 1-based line (text formats) or a 0-based byte
 /// offset (binary formats). At most one of the two is set.
 struct FileLocation {
-  std::optional<std::int64_t> line;
-  std::optional<std::int64_t> byte_offset;
+  std::optional<std::int64_t> line = std::nullopt;
+  std::optional<std::int64_t> byte_offset = std::nullopt;
+
+  static FileLocation at_line(std::int64_t line_number) { return {line_number, std::nullopt}; }
+  static FileLocation at_byte(std::int64_t offset) { return {std::nullopt, offset}; }
+  static FileLocation nowhere() { return {std::nullopt, std::nullopt}; }
 };
 
 /// A file that could not be read as its format requires. The message names the file, the
