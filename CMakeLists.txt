@@ -27,6 +27,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 for `duet data fetch`
 
 include(cmake/DuetHelpers.cmake)
 if(DUET_BUILD_FUZZERS)
@@ -50,7 +51,7 @@ add_library(duet::duet ALIAS duet_all)
 file(GLOB DUET_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(duet ${DUET_CLI_SOURCES})
 target_link_libraries(duet PRIVATE duet_all CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
-                                    ${OpenCV_LIBS})
+                                    OpenSSL::Crypto ${OpenCV_LIBS})
 target_compile_definitions(duet PRIVATE DUET_VERSION="${PROJECT_VERSION}"
                                         DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 duet_set_warnings(duet)

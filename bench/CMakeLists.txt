@@ -1,8 +1,8 @@
-# One Google Benchmark program per file bench/<stage>_benchmark.cpp.
+# One Google Benchmark program per file bench/<stage>[_<topic>]_benchmark.cpp, linked to its stage.
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cpp)
 foreach(source IN LISTS bench_sources)
   get_filename_component(name ${source} NAME_WE)
-  string(REGEX REPLACE "_benchmark$" "" stage ${name})
+  string(REGEX REPLACE "_.*$" "" stage ${name})
   add_executable(${name} ${source})
   if(TARGET duet_${stage})
     target_link_libraries(${name} PRIVATE duet_${stage} benchmark::benchmark)

@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config clang libclang-rt-14-dev
   libeigen3-dev libopencv-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libplplot-dev plplot-driver-cairo ffmpeg
+  libplplot-dev plplot-driver-cairo ffmpeg libssl-dev curl
 )
 missing=()
 for p in "${packages[@]}"; do

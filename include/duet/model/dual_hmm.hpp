@@ -1,0 +1,134 @@
+// The dual-input HMM of a pair (A, B) — the character's response model (SPEC §6, thesis §6.2.2):
+// λ_B by Baum–Welch on B's reduced poses; A's Gaussians from the same γ (eqs. 6.2.3–6.2.4);
+// training pairs clustered per state by least Mahalanobis distance under λ_B; room or A-relative
+// coordinates (SPEC §6 "Relative frame", beyond). Saved as model files of kind "dual".
+#pragma once
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "duet/io/clip_ops.hpp"
+#include "duet/io/motion_clip.hpp"
+#include "duet/model/eigenspace.hpp"
+#include "duet/model/emission.hpp"
+#include "duet/model/gaussian_hmm.hpp"
+
+namespace duet {
+
+/// Where the model's poses live. Room: the clips' own world frame (after any scene
+/// normalisation the caller did). Relative: at every frame both people are expressed in A's
+/// body frame of that frame — A's root on the origin (height kept) facing +Z, turned about the
+/// vertical only — so the model learns where B is relative to A; outputs are mapped back.
+enum class ResponseFrame { Room, Relative };
+/// "room" | "relative"; InvalidArgument otherwise.
+ResponseFrame parse_response_frame(const std::string& name);
+std::string to_string(ResponseFrame frame);
+
+/// A's root point and two points across A's body that define its heading (as
+/// normalising_transform). All empty: chosen from the point names clip_ops knows.
+struct BodyFrameSpec {
+  std::string root, left, right;
+};
+
+/// The transform taking room coordinates to A's body frame at frame `frame` of `a` (the Relative
+/// setting), computed from that one frame's root/left/right points.
+/// Throws InvalidArgument (unknown points) or NumericalError (points missing or aligned).
+SceneTransform body_from_room(const MotionClip& a, Eigen::Index frame, const BodyFrameSpec& spec);
+/// Applies a transform to one pose vector (3P, mm).
+Eigen::VectorXd transformed_pose(const Eigen::Ref<const Eigen::VectorXd>& pose,
+                                 const SceneTransform& transform);
+
+struct DualHmmOptions {
+  /// λ_B's size, covariance, initialisation and Baum–Welch options (also used for Σ_A's
+  /// covariance type and floor).
+  GaussianHmmOptions hmm;
+  EigenspaceOptions eigenspace;
+  /// One eigenspace over A's and B's frames pooled (thesis §6.5.1; needs A and B to have the same
+  /// number of points) or one each.
+  bool pooled_eigenspace = true;
+  ResponseFrame frame = ResponseFrame::Room;
+  BodyFrameSpec body_frame;
+};
+void validate(const DualHmmOptions& options);
+
+/// One time-aligned training pair: A (the input person) and B (the character), same frame
+/// count and rate; every pair has the same point names per person. No NaN (fill gaps first).
+struct TrainingPair {
+  MotionClip a;
+  MotionClip b;
+};
+
+/// Everything a DualHmm holds; also how a hand-set model is built (tests).
+///
+/// Layout: N training frames = all pairs concatenated in order. `a_reduced` N × k_A and
+/// `b_reduced` N × k_B are the frames in the eigenspaces; `b_frames` N × 3P_B the full-space B
+/// poses in the model's frame (mm); `next_frame(t)` is t + 1 within the same pair, t itself at a
+/// pair's last frame; `clusters[i]` lists the training frames (indices into those rows) of
+/// state i, never empty. `mean_b_pose` (3P_B, model frame, mm) is B's mean training pose.
+/// λ: `initial` π (n), `transition` A(i, j) = P(j at t + 1 | i at t), `emission_b` Σ_B, μ_B
+/// (k_B-dimensional), `emission_a` μ_A, Σ_A (k_A-dimensional).
+struct DualHmmParts {
+  std::vector<std::string> point_names_a, point_names_b;
+  double fps = 30.0;
+  ResponseFrame frame = ResponseFrame::Room;
+  BodyFrameSpec body_frame;
+  bool pooled_eigenspace = true;
+  Eigenspace eigenspace_a, eigenspace_b;
+  Eigen::VectorXd initial;
+  Eigen::MatrixXd transition;
+  GaussianEmission emission_a, emission_b;
+  Eigen::MatrixXd a_reduced, b_reduced, b_frames;
+  Eigen::VectorXi next_frame;
+  std::vector<std::vector<Eigen::Index>> clusters;
+  Eigen::VectorXd mean_b_pose;
+};
+
+/// What training did: λ_B's Baum–Welch history and notes (e.g. a state whose Mahalanobis
+/// cluster was empty and was given its most probable frame).
+struct DualHmmReport {
+  BaumWelchReport baum_welch;
+  std::vector<std::string> warnings;
+};
+
+/// The trained response model. Invariants: every part's sizes agree (checked on construction);
+/// A and B share π, A and the states.
+class DualHmm {
+ public:
+  DualHmm() = default;
+  /// Throws DimensionError / InvalidArgument when the parts disagree.
+  explicit DualHmm(DualHmmParts parts);
+
+  /// Trains on pairs (SPEC §6). Throws InvalidArgument (options, mismatched pairs or point
+  /// names), NumericalError (too few frames, NaN).
+  static DualHmm train(const std::vector<TrainingPair>& pairs, const DualHmmOptions& options,
+                       DualHmmReport* report = nullptr);
+
+  const DualHmmParts& parts() const { return p_; }
+  Eigen::Index states() const { return p_.initial.size(); }
+  Eigen::Index dims_a() const { return p_.eigenspace_a.dims(); }
+  Eigen::Index dims_b() const { return p_.eigenspace_b.dims(); }
+  Eigen::VectorXd log_initial() const;
+  Eigen::MatrixXd log_transition() const;
+
+  /// Checks that `a` has the model's A points (same names, same order) and no NaN; throws
+  /// DimensionError (count) or InvalidArgument (names, naming the first mismatch).
+  void check_input(const MotionClip& a) const;
+  /// A's frame `frame` in the model's frame (full pose) and the transform used (identity in
+  /// Room). The pose is A's full vector after body_from_room.
+  Eigen::VectorXd a_in_model_frame(const MotionClip& a, Eigen::Index frame,
+                                   SceneTransform* model_from_room) const;
+
+  /// {"type": "dual_hmm", …every part}. from_json throws ParseError naming `source` and key.
+  nlohmann::json to_json() const;
+  static DualHmm from_json(const nlohmann::json& j, const std::string& source = "model");
+  /// Model files of kind "dual" (atomic write; ParseError on a wrong kind).
+  void save(const std::string& path) const;
+  static DualHmm load(const std::string& path);
+
+ private:
+  DualHmmParts p_;
+};
+
+}  // namespace duet

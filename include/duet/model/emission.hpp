@@ -1,0 +1,84 @@
+// The emission interface of every HMM (SPEC §4 "HMM", §6 dual model, §8 combined model): the
+// log-density of each frame under each state, and re-estimation from weighted frames. As in
+// mlpack's HMM<Distribution>, Baum–Welch and the kernels never know what the emission is.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "duet/model/gaussian.hpp"
+
+namespace duet {
+
+/// How an emission re-estimates itself from weighted frames (the M-step).
+struct EmissionRefitOptions {
+  /// The covariance regulariser applied to every refitted covariance (keeps Σ positive definite).
+  CovarianceFloor floor;
+  /// A state whose occupancy Σ_t γ_t(j) (expected frames) is below this is not refitted; it is
+  /// returned as "lost" so the trainer can re-seed it.
+  double min_state_occupancy = 1.0;
+  /// Threads for refitting states in parallel (results do not depend on it).
+  int threads = 1;
+};
+
+/// b_j(o): the observation densities of an n-state HMM over d-dimensional frames.
+/// Implementations must be safe to call const methods on from several threads at once.
+class Emission {
+ public:
+  virtual ~Emission() = default;
+  virtual Eigen::Index states() const = 0;
+  virtual Eigen::Index dims() const = 0;
+  /// out(t, j) = log b_j(o_t) for rows o_t of `frames` (T × d); out is T × n.
+  virtual void log_likelihoods(const Eigen::Ref<const Eigen::MatrixXd>& frames,
+                               Eigen::Ref<Eigen::MatrixXd> out) const = 0;
+  /// Re-estimates every state from `frames` (T × d) weighted by `gamma` (T × n, γ_t(j) ≥ 0).
+  /// Returns the states left unchanged because their occupancy was below the minimum.
+  virtual std::vector<Eigen::Index> refit(const Eigen::Ref<const Eigen::MatrixXd>& frames,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& gamma,
+                                          const EmissionRefitOptions& options) = 0;
+  /// Replaces state `state` by a fit to the rows of `frames` (equal weights): re-seeding a state
+  /// that lost its frames.
+  virtual void reseed(Eigen::Index state, const Eigen::Ref<const Eigen::MatrixXd>& frames,
+                      const EmissionRefitOptions& options) = 0;
+  virtual std::unique_ptr<Emission> clone() const = 0;
+
+  /// Convenience: the T × n matrix of log b_j(o_t).
+  Eigen::MatrixXd log_likelihoods(const Eigen::Ref<const Eigen::MatrixXd>& frames) const;
+};
+
+/// One Gaussian per state: b_j(o) = N(o; μ_j, Σ_j), full or diagonal Σ (the thesis's model).
+/// Invariant: every state has the same dimension d and a positive-definite Σ_j (d × d, in the
+/// squared units of the frames); `covariance_type()` says how refit estimates Σ_j.
+class GaussianEmission final : public Emission {
+ public:
+  GaussianEmission() = default;
+  /// Throws InvalidArgument for no states or states of different dimensions.
+  GaussianEmission(std::vector<Gaussian> states, CovarianceType type);
+
+  Eigen::Index states() const override { return static_cast<Eigen::Index>(states_.size()); }
+  Eigen::Index dims() const override { return states_.empty() ? 0 : states_.front().dims(); }
+  CovarianceType covariance_type() const { return type_; }
+  const Gaussian& state(Eigen::Index j) const { return states_[static_cast<std::size_t>(j)]; }
+  const std::vector<Gaussian>& gaussians() const { return states_; }
+
+  void log_likelihoods(const Eigen::Ref<const Eigen::MatrixXd>& frames,
+                       Eigen::Ref<Eigen::MatrixXd> out) const override;
+  using Emission::log_likelihoods;
+  std::vector<Eigen::Index> refit(const Eigen::Ref<const Eigen::MatrixXd>& frames,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& gamma,
+                                  const EmissionRefitOptions& options) override;
+  void reseed(Eigen::Index state, const Eigen::Ref<const Eigen::MatrixXd>& frames,
+              const EmissionRefitOptions& options) override;
+  std::unique_ptr<Emission> clone() const override;
+
+  /// One draw from state j's Gaussian: μ_j + L_j z, z ~ N(0, I) from `rng`.
+  Eigen::VectorXd sample(Eigen::Index j, std::mt19937_64& rng) const;
+
+ private:
+  std::vector<Gaussian> states_;
+  CovarianceType type_ = CovarianceType::Full;
+};
+
+}  // namespace duet

@@ -1,0 +1,60 @@
+// The motion model of one person as `duet train hmm` writes it (SPEC §4): the PCA eigenspace,
+// the Gaussian HMM on its coefficients, the point names and rate, and the frame the poses were
+// expressed in. The tracker loads it as its prior (SPEC §5); `duet score` evaluates it.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "duet/io/motion_clip.hpp"
+#include "duet/model/eigenspace.hpp"
+#include "duet/model/gaussian_hmm.hpp"
+
+namespace duet {
+
+/// Where the poses of a motion model live. Room: the clips' own world frame. Body: every frame
+/// moved so that the person's root is on the vertical axis (height kept) facing +Z — the pose
+/// without its ground position and heading, which is what the tracker's state adds back.
+enum class PoseFrame { Room, Body };
+PoseFrame parse_pose_frame(const std::string& name);  ///< "room" | "body"; InvalidArgument else
+std::string to_string(PoseFrame frame);
+
+/// Invariants: eigenspace.input_dims() == 3 · points.size(); hmm.dims() == eigenspace.dims().
+struct MotionModel {
+  std::vector<std::string> points;
+  double fps = 30.0;
+  PoseFrame frame = PoseFrame::Room;
+  Eigenspace eigenspace;
+  GaussianHmm hmm;
+  nlohmann::json training;  ///< free-form record of how it was trained (inputs, history, seed)
+
+  nlohmann::json to_json() const;
+  static MotionModel from_json(const nlohmann::json& body, const std::string& source);
+};
+
+/// The rows of a clip's pose vectors in the given frame: Room leaves them as they are; Body
+/// moves every frame to its own body frame (body_from_room in dual_hmm.hpp: root on the vertical
+/// axis, facing +Z). NumericalError when a frame has no heading (aligned hip points).
+Eigen::MatrixXd poses_in_frame(const MotionClip& clip, PoseFrame frame);
+
+struct MotionModelOptions {
+  PoseFrame frame = PoseFrame::Body;
+  EigenspaceOptions eigenspace;
+  GaussianHmmOptions hmm;
+};
+
+/// Fits the eigenspace on every clip's frames pooled and the HMM on the clips as sequences.
+/// All clips must have the same points (in the same order) and rate. `report` receives
+/// Baum–Welch's history.
+MotionModel train_motion_model(const std::vector<MotionClip>& clips,
+                               const MotionModelOptions& options,
+                               BaumWelchReport* report = nullptr);
+
+/// Writes a model file of kind "hmm" (atomic).
+void save_motion_model(const std::filesystem::path& path, const MotionModel& model);
+/// Reads a model file of kind "hmm" (or the "hmm" part of "combined"); ParseError otherwise.
+MotionModel load_motion_model(const std::filesystem::path& path);
+
+}  // namespace duet

@@ -1,0 +1,123 @@
+// Tracking a person's 3D pose in single-camera video (SPEC §5, thesis §5.2–5.3): the body
+// model's particle state, its image energy from edges and silhouette, the HMM motion prior, and
+// the per-frame annealed search. Built on the generic AnnealedParticleFilter.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "duet/io/body_model.hpp"
+#include "duet/model/motion_model.hpp"
+#include "duet/render/body_cones.hpp"
+#include "duet/track/annealed_particle_filter.hpp"
+#include "duet/vision/camera.hpp"
+
+namespace duet {
+
+/// The image evidence of one frame, both CV_32F in [0, 1] of the camera's size: `edges` a
+/// smoothed gradient-magnitude map, `silhouette` a smoothed foreground mask.
+struct TrackingObservation {
+  cv::Mat edges;
+  cv::Mat silhouette;
+};
+
+struct ObservationOptions {
+  double edge_blur_sigma_px = 2.0;
+  double silhouette_blur_sigma_px = 2.0;
+};
+
+/// Builds the observation from a colour or grey frame (may be empty: the edges then come from
+/// the silhouette's own boundary) and a foreground mask (CV_8U, non-zero = person). The
+/// gradient magnitude is scaled so its 99th percentile inside the image is 1, then clipped.
+TrackingObservation make_observation(const cv::Mat& frame, const cv::Mat& silhouette_mask,
+                                     const ObservationOptions& options = {});
+
+/// A particle's meaning. Ground position (x, z) and height offset in mm, heading in radians
+/// about +Y (0 = facing +Z, the body frame's facing), the k PCA coefficients of the pose in the
+/// body frame, and the HMM state.
+struct BodyState {
+  double x_mm = 0.0;
+  double z_mm = 0.0;
+  double height_mm = 0.0;
+  double heading_rad = 0.0;
+  Eigen::VectorXd coefficients;
+  int hmm_state = -1;
+};
+
+struct BodyTrackerOptions {
+  AnnealingOptions annealing;          ///< thesis: 10 layers × 256 particles
+  int edge_samples_per_segment = 12;   ///< points along each projected cone's sides
+  int interior_samples_per_segment = 12;
+  double edge_weight = 1.0;            ///< Σ_edge's factor in the energy
+  double region_weight = 1.0;          ///< Σ_region's factor
+  /// Factor of the HMM state's −log-density (Mahalanobis² / 2) in the energy; 0 = no prior term.
+  double prior_weight = 0.02;
+  /// Between frames the coefficients move this fraction of the way to the successor state's
+  /// mean (the HMM prior of SPEC §5); 0 switches the pull off.
+  double prior_pull = 0.3;
+  bool use_hmm_prior = true;           ///< false: no successor-state draws, no pull, no prior term
+  double sigma_ground_mm = 60.0;       ///< diffusion at the first layer
+  double sigma_height_mm = 10.0;
+  double sigma_heading_rad = 0.15;
+  double sigma_coefficients = 0.4;     ///< × √λ_i of each kept PCA component
+  BodySize body_size = default_body_size();
+  void validate() const;
+};
+
+/// One tracked frame.
+struct TrackedFrame {
+  BodyState state;
+  Eigen::VectorXd pose_mm;      ///< the model's full point set in world mm (3P)
+  BodyVertexMatrix vertices_mm; ///< the 20 body vertices (NaN where the mapping lacks one)
+  AnnealingReport report;
+};
+
+/// Tracks one person. Invariants: the motion model's poses are in the body frame
+/// (PoseFrame::Body) and its points map to body vertices (find_vertex_mapping).
+class BodyTracker {
+ public:
+  /// Throws InvalidArgument (bad options, a room-frame model, points with no vertex mapping).
+  BodyTracker(const Camera& camera, MotionModel model, BodyTrackerOptions options);
+  ~BodyTracker();
+  BodyTracker(const BodyTracker&) = delete;
+  BodyTracker& operator=(const BodyTracker&) = delete;
+
+  /// Starts the particles around a known state.
+  void initialise(const BodyState& start);
+  /// A starting state from a silhouette: its largest blob's foot point on the ground gives (x,
+  /// z) and, of 8 headings tried with the most probable state's mean pose, the one of lowest
+  /// energy is kept. Throws NumericalError when the mask is empty.
+  BodyState state_from_silhouette(const TrackingObservation& observation) const;
+  /// The state whose pose is nearest to a world pose (projection onto the eigenspace after
+  /// removing its ground position and heading) — for starting from a known first frame.
+  BodyState state_from_pose(const Eigen::Ref<const Eigen::VectorXd>& world_pose_mm) const;
+
+  /// Runs the annealed search on one frame.
+  TrackedFrame track(const TrackingObservation& observation);
+
+  /// The world pose (3P, mm) and vertices of a state.
+  Eigen::VectorXd world_pose(const BodyState& state) const;
+  BodyVertexMatrix world_vertices(const BodyState& state) const;
+  /// The energy of one state on an observation (what the particles are weighed by).
+  double energy(const BodyState& state, const TrackingObservation& observation) const;
+
+  const MotionModel& model() const { return model_; }
+  const Camera& camera() const { return camera_; }
+  const BodyTrackerOptions& options() const { return options_; }
+
+ private:
+  class Model;
+  double energy_of(const BodyState& state, const TrackingObservation& observation) const;
+
+  Camera camera_;
+  MotionModel model_;
+  BodyTrackerOptions options_;
+  Eigen::MatrixXd vertex_weights_;  // 20 × P: vertex v = Σ_p W(v, p) · point p
+  std::unique_ptr<Model> particle_model_;
+  AnnealedParticleFilter filter_;
+};
+
+}  // namespace duet

@@ -1,0 +1,17 @@
+// Making cameras without a calibration: a pinhole placed in the world and aimed at a point, for
+// synthetic frames and tests (SPEC §5.3.6 "render … with a known camera").
+#pragma once
+
+#include <Eigen/Core>
+
+#include "duet/vision/camera.hpp"
+
+namespace duet {
+
+/// A distortion-free camera of the given size and focal length (pixels; principal point at the
+/// image centre) at `centre_mm`, looking at `target_mm`, with the world's +Y up in the image.
+/// Throws InvalidArgument when the view direction is vertical or the sizes are not positive.
+Camera look_at_camera(int width, int height, double focal_px, const Eigen::Vector3d& centre_mm,
+                      const Eigen::Vector3d& target_mm);
+
+}  // namespace duet

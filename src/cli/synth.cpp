@@ -1,0 +1,366 @@
+// `duet synth --motion FILE --camera cam.json --out DIR|VIDEO …`: synthetic frames with ground
+// truth (SPEC §5 "Synthetic frames", issue #5): the body model of a mocap trial rendered through
+// a camera — exact silhouettes (white on black), Lambert-shaded frames over a background video
+// or grey, and the 20 true vertices as pose CSV. Silhouette noise model: add_silhouette_noise.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <random>
+
+#include "command.hpp"
+#include "common.hpp"
+#include "duet/io/atomic_file.hpp"
+#include "duet/io/body_model.hpp"
+#include "duet/io/clip_ops.hpp"
+#include "duet/io/error.hpp"
+#include "duet/io/pose_csv.hpp"
+#include "duet/render/body_renderer.hpp"
+#include "duet/vision/camera.hpp"
+
+namespace duet::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SynthArgs {
+  std::string motion;
+  std::string camera;
+  std::string background;
+  std::string out;
+  double noise = 0.0;
+  double blur = 0.0;
+  std::uint64_t seed = 1;
+  double fps = 30.0;
+  long frames = 0;
+  long drop_first = 0;
+  std::string place;
+  double height = 0.0;
+  std::string body_size;
+  std::string light = "0.3,1,-0.5";
+  bool force = false;
+  bool json = false;
+  MotionReadFlags read;
+};
+
+bool is_video_path(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext == ".mp4" || ext == ".avi" || ext == ".mkv" || ext == ".mov";
+}
+
+// Parses "a,b,c" into exactly three finite numbers; false otherwise.
+bool parse_triple(const std::string& text, std::array<double, 3>& values) {
+  std::size_t start = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t comma = text.find(',', start);
+    if ((i < 2) != (comma != std::string::npos)) return false;
+    const std::string field = text.substr(start, i < 2 ? comma - start : std::string::npos);
+    if (!text_table::parse_double(field, values[i])) return false;
+    start = comma + 1;
+  }
+  return true;
+}
+
+void validate(const SynthArgs& args) {
+  std::string problems;
+  std::array<double, 3> triple{};
+  if (!(args.fps > 0.0)) problems += fmt::format("; --fps must be positive, got {}", args.fps);
+  if (!(args.noise >= 0.0 && args.noise <= 1.0))
+    problems += fmt::format("; --noise is a flip probability in [0, 1], got {}", args.noise);
+  if (!(args.blur >= 0.0)) problems += fmt::format("; --blur must be ≥ 0 px, got {}", args.blur);
+  if (args.frames < 0) problems += fmt::format("; --frames must be ≥ 0, got {}", args.frames);
+  if (args.drop_first < 0)
+    problems += fmt::format("; --drop-first must be ≥ 0, got {}", args.drop_first);
+  if (args.height < 0.0 || args.height > 3000.0)
+    problems += fmt::format("; --height must be in (0, 3000] mm, got {}", args.height);
+  if (!args.place.empty() && !parse_triple(args.place, triple))
+    problems += fmt::format("; --place wants x,z,heading (mm, mm, degrees), got '{}'", args.place);
+  if (!parse_triple(args.light, triple))
+    problems += fmt::format("; --light wants x,y,z, got '{}'", args.light);
+  const fs::path out(args.out);
+  if (!is_video_path(out) && fs::exists(out) && !fs::is_directory(out))
+    problems += fmt::format("; --out '{}' exists and is not a folder", args.out);
+  if (!is_video_path(out) && fs::is_directory(out) && !fs::is_empty(out) && !args.force)
+    problems += fmt::format("; --out folder '{}' is not empty (--force replaces it)", args.out);
+  if (!problems.empty()) throw InvalidArgument("synth" + problems);
+}
+
+// Composes the normalisation with the placement: x' = R_place (R_norm x + t_norm) + t_place.
+SceneTransform placement(const MotionClip& vertices, const std::array<double, 3>& place) {
+  const SceneTransform normalise = normalising_transform(vertices);
+  const double heading = place[2] * std::numbers::pi / 180.0;
+  Eigen::Matrix3d turn;
+  turn << std::cos(heading), 0, std::sin(heading), 0, 1, 0, -std::sin(heading), 0,
+      std::cos(heading);
+  SceneTransform result;
+  result.rotation = turn * normalise.rotation;
+  result.translation_mm = turn * normalise.translation_mm + Eigen::Vector3d(place[0], 0, place[1]);
+  return result;
+}
+
+// Height of the person at frame 0: head top above the lowest foot vertex.
+double estimated_height(const MotionClip& vertices) {
+  const Eigen::Index head = vertices.index_of("head_top");
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const char* name : {"left_toe", "right_toe", "left_ankle", "right_ankle"}) {
+    const Eigen::Index p = vertices.index_of(name);
+    if (p >= 0) lowest = std::min(lowest, vertices.point(0, p).y());
+  }
+  if (head < 0 || !std::isfinite(lowest)) return 1750.0;
+  const double height = vertices.point(0, head).y() - lowest;
+  return std::isfinite(height) && height > 1000.0 && height < 2300.0 ? height : 1750.0;
+}
+
+// Removes a temporary output folder unless released.
+struct FolderGuard {
+  fs::path path;
+  bool keep = false;
+  ~FolderGuard() {
+    std::error_code ignored;
+    if (!keep && !path.empty()) fs::remove_all(path, ignored);
+  }
+};
+
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual void write(long frame, const cv::Mat& silhouette, const cv::Mat& shaded) = 0;
+};
+
+class FolderSink : public FrameSink {
+ public:
+  explicit FolderSink(fs::path root) : root_(std::move(root)) {
+    fs::create_directories(root_ / "silhouettes");
+    fs::create_directories(root_ / "frames");
+  }
+  void write(long frame, const cv::Mat& silhouette, const cv::Mat& shaded) override {
+    const std::string name = fmt::format("{:06d}.png", frame);
+    for (const auto& [folder, image] :
+         {std::pair{"silhouettes", &silhouette}, std::pair{"frames", &shaded}}) {
+      const fs::path path = root_ / folder / name;
+      if (!cv::imwrite(path.string(), *image))
+        throw IoError(fmt::format("cannot write {}", path.string()));
+    }
+  }
+
+ private:
+  fs::path root_;
+};
+
+class VideoSink : public FrameSink {
+ public:
+  VideoSink(const fs::path& shaded, const fs::path& silhouettes, double fps, cv::Size size)
+      : shaded_path_(shaded), silhouette_path_(silhouettes) {
+    const auto open = [&](cv::VideoWriter& writer, const AtomicOutputPath& path) {
+      std::string ext = path.target().extension().string();
+      const int fourcc = ext == ".avi" ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
+                                       : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+      if (!writer.open(path.temporary().string(), fourcc, fps, size, true))
+        throw IoError(fmt::format("cannot open a video writer for {}", path.target().string()));
+    };
+    open(shaded_, shaded_path_);
+    open(silhouettes_, silhouette_path_);
+  }
+  void write(long, const cv::Mat& silhouette, const cv::Mat& shaded) override {
+    cv::Mat colour;
+    cv::cvtColor(silhouette, colour, cv::COLOR_GRAY2BGR);
+    silhouettes_.write(colour);
+    shaded_.write(shaded);
+  }
+  void commit() {
+    shaded_.release();
+    silhouettes_.release();
+    shaded_path_.commit();
+    silhouette_path_.commit();
+  }
+
+ private:
+  AtomicOutputPath shaded_path_;
+  AtomicOutputPath silhouette_path_;
+  cv::VideoWriter shaded_;
+  cv::VideoWriter silhouettes_;
+};
+
+void run(const SynthArgs& args) {
+  validate(args);
+  std::array<double, 3> light{};
+  parse_triple(args.light, light);
+  const Camera camera = read_camera(args.camera);
+  const BodyRenderer renderer(camera);
+
+  const auto loaded = read_motion_reporting(args.motion, args.read);
+  MotionClip clip = loaded.clip;
+  if (args.drop_first >= clip.frames())
+    throw InvalidArgument(fmt::format("synth: --drop-first {} leaves no frames of {} in {}",
+                                      args.drop_first, clip.frames(), args.motion));
+  clip = slice_frames(clip, args.drop_first);
+  if (std::abs(clip.fps - args.fps) > 1e-9) clip = resample(clip, args.fps);
+  const auto mapping = find_vertex_mapping(clip.point_names);
+  if (!mapping)
+    throw InvalidArgument(fmt::format(
+        "synth: no built-in body mapping fits the point names of {} (CMU BVH/ASF, hhi or body "
+        "vertices)",
+        args.motion));
+  MotionClip vertices = body_vertices(clip, *mapping);
+  if (!args.place.empty()) {
+    std::array<double, 3> place{};
+    parse_triple(args.place, place);
+    vertices = transformed(vertices, placement(vertices, place));
+  }
+  if (args.frames > 0 && args.frames < vertices.frames())
+    vertices = slice_frames(vertices, 0, args.frames);
+  const BodySize size =
+      !args.body_size.empty()
+          ? read_body_size(args.body_size)
+          : default_body_size(args.height > 0.0 ? args.height : estimated_height(vertices));
+
+  cv::VideoCapture background;
+  if (!args.background.empty() && !background.open(args.background))
+    throw IoError(fmt::format("synth: cannot open the background video {}", args.background));
+
+  const fs::path out(args.out);
+  const bool to_video = is_video_path(out);
+  FolderGuard temporary;
+  std::unique_ptr<FrameSink> sink;
+  VideoSink* video = nullptr;
+  fs::path truth_path;
+  if (to_video) {
+    const fs::path stem = out.parent_path() / out.stem();
+    auto v = std::make_unique<VideoSink>(
+        out, fs::path(stem.string() + "_silhouettes" + out.extension().string()), args.fps,
+        cv::Size(camera.width, camera.height));
+    video = v.get();
+    sink = std::move(v);
+    truth_path = stem.string() + "_truth.csv";
+  } else {
+    const fs::path absolute = fs::absolute(out).lexically_normal();
+    temporary.path = absolute.parent_path() /
+                     fmt::format(".{}.tmp-{}", absolute.filename().string(), ::getpid());
+    fs::remove_all(temporary.path);
+    sink = std::make_unique<FolderSink>(temporary.path);
+    truth_path = temporary.path / "truth.csv";
+  }
+
+  ShadingOptions shading;
+  shading.light_direction = Eigen::Vector3d(light[0], light[1], light[2]);
+  std::mt19937_64 rng(args.seed);
+  std::vector<TruncatedCone> cones;
+  long out_of_view = 0;
+  bool rewound = false, resized = false;
+  const Eigen::Index pelvis = vertices.index_of("pelvis");
+  ProgressBar progress("synth", static_cast<long>(vertices.frames()));
+  for (Eigen::Index f = 0; f < vertices.frames(); ++f) {
+    body_cones(body_vertex_matrix(vertices, f), size, cones);
+    cv::Mat frame;
+    if (background.isOpened()) {
+      if (!background.read(frame)) {
+        background.set(cv::CAP_PROP_POS_FRAMES, 0);
+        rewound = true;
+        if (!background.read(frame))
+          throw IoError(fmt::format("synth: cannot read a frame of {}", args.background));
+      }
+      if (frame.cols != camera.width || frame.rows != camera.height) {
+        cv::resize(frame, frame, cv::Size(camera.width, camera.height));
+        resized = true;
+      }
+    }
+    RenderedBody rendered = renderer.shade(cones, shading, frame);
+    if (args.noise > 0.0 || args.blur > 0.0)
+      add_silhouette_noise(rendered.mask, args.noise, args.blur, rng);
+    if (pelvis >= 0) {
+      const Eigen::Vector2d p = camera.project(vertices.point(f, pelvis));
+      if (!(p.x() >= 0 && p.y() >= 0 && p.x() < camera.width && p.y() < camera.height))
+        ++out_of_view;
+    }
+    sink->write(static_cast<long>(f), rendered.mask, rendered.colour);
+    progress.update(static_cast<long>(f + 1));
+  }
+  progress.finish();
+  if (rewound)
+    warn(fmt::format("the background video {} is shorter than the motion; it was looped",
+                     args.background));
+  if (resized)
+    warn(fmt::format("background frames were resized to the camera's {}×{}", camera.width,
+                     camera.height));
+  if (out_of_view > 0)
+    warn(
+        fmt::format("the pelvis is outside the image in {} of {} frames; --place x,z,heading puts "
+                    "the person where the camera sees them",
+                    out_of_view, vertices.frames()));
+
+  write_pose_csv(truth_path, vertices);
+  if (to_video) {
+    video->commit();
+  } else {
+    write_camera(temporary.path / "camera.json", camera);
+    if (fs::exists(out)) fs::remove_all(out);  // validated: empty, or --force
+    fs::rename(temporary.path, out);
+    temporary.keep = true;
+    truth_path = out / "truth.csv";
+  }
+  if (args.json) {
+    nlohmann::json report = {{"frames", vertices.frames()},
+                             {"fps", args.fps},
+                             {"width", camera.width},
+                             {"height", camera.height},
+                             {"out", out.string()},
+                             {"truth", truth_path.string()},
+                             {"noise_flip_probability", args.noise},
+                             {"blur_sigma_px", args.blur},
+                             {"seed", args.seed},
+                             {"body_height_mm", size.height_mm},
+                             {"frames_out_of_view", out_of_view}};
+    print_json(report);
+  }
+}
+
+void setup(CLI::App& root) {
+  auto args = std::make_shared<SynthArgs>();
+  auto* command = root.add_subcommand(
+      "synth",
+      "Render synthetic frames of a motion through a camera: silhouettes, shaded frames, truth");
+  command->add_option("--motion", args->motion, "motion file (any format duet reads)")->required();
+  command->add_option("--camera", args->camera, "camera file (JSON)")->required();
+  command
+      ->add_option("--out", args->out,
+                   "output folder (silhouettes/*.png, frames/*.png, truth.csv, camera.json), "
+                   "or a video (.mp4/.avi: also <stem>_silhouettes.<ext>, <stem>_truth.csv)")
+      ->required();
+  command->add_option("--background", args->background,
+                      "video whose frames are the background of the shaded frames (default grey)");
+  command->add_option("--noise", args->noise,
+                      "probability that each silhouette pixel is flipped (salt and pepper)");
+  command->add_option("--blur", args->blur,
+                      "Gaussian blur of the (noisy) silhouette, standard deviation in px");
+  command->add_option("--seed", args->seed, "seed of the noise generator (default 1)");
+  command->add_option("--fps", args->fps, "frame rate of the frames (default 30)");
+  command->add_option("--frames", args->frames, "render at most this many frames (0: all)");
+  command->add_option("--drop-first", args->drop_first,
+                      "drop this many source frames first (1 for the CMU BVH T-pose)");
+  command->add_option("--place", args->place,
+                      "x,z,heading: normalise the motion (root at the origin facing +Z at frame "
+                      "0), then turn it by heading degrees about Y and move it to (x, 0, z) mm");
+  command->add_option("--height", args->height,
+                      "body height in mm for the cone radii (default: head top to lowest foot "
+                      "vertex at frame 0)");
+  command->add_option("--body-size", args->body_size, "body-size file (JSON) for the cone radii");
+  command->add_option("--light", args->light,
+                      "direction towards the light, world x,y,z (default 0.3,1,-0.5)");
+  command->add_flag("--force", args->force, "replace a non-empty output folder");
+  command->add_flag("--json", args->json, "print a JSON summary on standard output");
+  add_motion_read_flags(command, args->read);
+  command->callback([args] { run(*args); });
+}
+
+}  // namespace
+
+DUET_REGISTER_COMMAND(52, synth, setup);
+
+}  // namespace duet::cli

@@ -1,0 +1,159 @@
+// `duet train hmm`: PCA eigenspace + Gaussian HMM of one person's motion from several clips,
+// written as one model file of kind "hmm" (issue #3, SPEC §4).
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "command.hpp"
+#include "common.hpp"
+#include "duet/io/error.hpp"
+#include "duet/model/eigenspace.hpp"
+#include "duet/model/gaussian_hmm.hpp"
+#include "duet/model/model_file.hpp"
+#include "train.hpp"
+
+namespace duet::cli {
+namespace {
+
+struct TrainHmmArgs {
+  std::vector<std::string> inputs;
+  double fps = 30.0;
+  double energy = 0.90;
+  int dims = 0;  // 0: chosen by --energy
+  int states = 0;
+  std::string covariance = "full";
+  int iterations = 100;
+  double tolerance = 1e-5;
+  std::uint64_t seed = 1;
+  int threads = 1;
+  std::string out;
+  bool json = false;
+  MotionReadFlags read;
+};
+
+void validate_args(const TrainHmmArgs& a) {
+  std::vector<std::string> problems;
+  if (!(a.fps > 0.0)) problems.push_back(fmt::format("--fps must be > 0, got {}", a.fps));
+  if (!(a.energy > 0.0 && a.energy <= 1.0)) {
+    problems.push_back(fmt::format("--energy must be in (0, 1], got {}", a.energy));
+  }
+  if (a.dims < 0) problems.push_back(fmt::format("--dims must be ≥ 1, got {}", a.dims));
+  if (a.states < 1) problems.push_back(fmt::format("--states must be ≥ 1, got {}", a.states));
+  if (a.iterations < 1) {
+    problems.push_back(fmt::format("--iterations must be ≥ 1, got {}", a.iterations));
+  }
+  if (!(a.tolerance >= 0.0))
+    problems.push_back(fmt::format("--tol must be ≥ 0, got {}", a.tolerance));
+  if (a.threads < 0) problems.push_back(fmt::format("--threads must be ≥ 0, got {}", a.threads));
+  if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
+}
+
+void run(const TrainHmmArgs& a) {
+  validate_args(a);
+  std::vector<std::string> names;
+  std::vector<Eigen::MatrixXd> clips;
+  Eigen::Index total_frames = 0;
+  for (const std::string& path : a.inputs) {
+    const MotionClip clip = read_clip_for_model(path, a.read, a.fps);
+    if (names.empty()) names = clip.point_names;
+    clips.push_back(columns_for_points(clip, names, path));
+    total_frames += clips.back().rows();
+  }
+  Eigen::MatrixXd pooled(total_frames, clips.front().cols());
+  Eigen::Index row = 0;
+  for (const auto& clip : clips) {
+    pooled.middleRows(row, clip.rows()) = clip;
+    row += clip.rows();
+  }
+
+  EigenspaceOptions space_options;
+  space_options.energy = a.energy;
+  if (a.dims > 0) space_options.dims = a.dims;
+  const Eigenspace space = Eigenspace::fit(pooled, space_options);
+  std::vector<Eigen::MatrixXd> sequences;
+  for (const auto& clip : clips) sequences.push_back(space.project_frames(clip));
+
+  GaussianHmmOptions options;
+  options.states = a.states;
+  options.covariance = a.covariance == "diag" ? CovarianceType::Diagonal : CovarianceType::Full;
+  options.baum_welch.max_iterations = a.iterations;
+  options.baum_welch.tolerance = a.tolerance;
+  options.baum_welch.threads = a.threads;
+  options.baum_welch.seed = a.seed;
+  ProgressBar bar("training HMM", a.iterations);
+  options.baum_welch.progress = [&bar](const BaumWelchProgress& p) { bar.update(p.iteration); };
+  BaumWelchReport report;
+  const GaussianHmm hmm = GaussianHmm::train(sequences, options, &report);
+  bar.finish();
+
+  nlohmann::json training = {{"inputs", a.inputs},
+                             {"frames", total_frames},
+                             {"iterations", report.iterations},
+                             {"converged", report.converged},
+                             {"log_likelihood", report.log_likelihood},
+                             {"events", report.events},
+                             {"seed", a.seed}};
+  const nlohmann::json body = {{"points", names},
+                               {"fps", a.fps},
+                               {"eigenspace", space.to_json()},
+                               {"hmm", hmm.to_json()},
+                               {"training", training}};
+  write_model_file(a.out, "hmm", body);
+  for (const auto& event : report.events) warn(event);
+
+  nlohmann::json summary = training;
+  summary["model"] = a.out;
+  summary["input_dims"] = space.input_dims();
+  summary["dims"] = space.dims();
+  summary["energy"] = space.kept_energy();
+  summary["states"] = hmm.states();
+  summary["covariance"] = a.covariance;
+  summary["fps"] = a.fps;
+  if (a.json) {
+    print_json(summary);
+    return;
+  }
+  fmt::print("{}: HMM of {} states on {} PCA dimensions ({:.1f} % of the energy of {})\n", a.out,
+             hmm.states(), space.dims(), 100.0 * space.kept_energy(), space.input_dims());
+  fmt::print("  {} frames from {} inputs at {} fps; {} iterations{}, log-likelihood {:.6g}\n",
+             total_frames, a.inputs.size(), a.fps, report.iterations,
+             report.converged ? " (converged)" : "", report.log_likelihood.back());
+}
+
+void setup(CLI::App& root) {
+  auto args = std::make_shared<TrainHmmArgs>();
+  auto* command = train_command(root)->add_subcommand(
+      "hmm", "Fit a PCA eigenspace and a Gaussian HMM of one person's motion (SPEC §4)");
+  command->add_option("--input", args->inputs, "motion files (frames pooled)")->required();
+  command->add_option("--fps", args->fps, "resample every input to this rate")
+      ->capture_default_str();
+  auto* energy = command
+                     ->add_option("--energy", args->energy,
+                                  "keep the fewest PCA dimensions holding this energy share")
+                     ->capture_default_str();
+  command->add_option("--dims", args->dims, "keep exactly this many PCA dimensions")
+      ->excludes(energy);
+  command->add_option("--states", args->states, "hidden states")->required();
+  command->add_option("--covariance", args->covariance, "state covariance")
+      ->check(CLI::IsMember({"full", "diag"}))
+      ->capture_default_str();
+  command->add_option("--iterations", args->iterations, "Baum–Welch iteration cap")
+      ->capture_default_str();
+  command
+      ->add_option("--tol", args->tolerance,
+                   "stop when log-likelihood gains less than this per frame")
+      ->capture_default_str();
+  command->add_option("--seed", args->seed, "seed of every random choice")->capture_default_str();
+  command->add_option("--threads", args->threads, "threads over sequences (0: all cores)")
+      ->capture_default_str();
+  command->add_option("--out", args->out, "model file to write")->required();
+  command->add_flag("--json", args->json, "print a JSON summary");
+  add_motion_read_flags(command, args->read);
+  command->callback([args] { run(*args); });
+}
+
+}  // namespace
+
+DUET_REGISTER_COMMAND(40, train_hmm, setup);
+
+}  // namespace duet::cli

@@ -1,0 +1,722 @@
+#include "duet/io/asf_amc.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "duet/io/error.hpp"
+
+namespace duet {
+namespace {
+
+constexpr double kMmPerInch = 25.4;
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+/// Splits text into lines (LF or CRLF) and whitespace-separated tokens, counting 1-based lines.
+class LineReader {
+ public:
+  explicit LineReader(std::string_view text) : text_(text) {}
+
+  /// The next line that is neither blank nor a '#' comment; false at the end.
+  bool next(std::vector<std::string_view>& tokens) {
+    while (pos_ < text_.size()) {
+      const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
+      std::string_view line = text_.substr(pos_, end - pos_);
+      last_start_ = pos_;
+      pos_ = end + 1;
+      ++line_;
+      tokens.clear();
+      std::size_t i = 0;
+      while (i < line.size()) {
+        while (i < line.size() && is_space(line[i])) ++i;
+        const std::size_t start = i;
+        while (i < line.size() && !is_space(line[i])) ++i;
+        if (i > start) tokens.push_back(line.substr(start, i - start));
+      }
+      if (!tokens.empty() && tokens[0][0] != '#') return true;
+    }
+    tokens.clear();
+    return false;
+  }
+  /// Puts the line last returned back, so the next call returns it again.
+  void unread() {
+    pos_ = last_start_;
+    --line_;
+  }
+  std::int64_t line() const { return line_; }
+
+ private:
+  static bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+  }
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  std::size_t last_start_ = 0;
+  std::int64_t line_ = 0;
+};
+
+[[noreturn]] void fail(const std::string& source, std::int64_t line, const std::string& expected,
+                       bool lenient_could_read = false) {
+  throw ParseError(source, FileLocation{line, std::nullopt}, expected, lenient_could_read);
+}
+
+/// A number as ASF/AMC write it (plain, exponent, leading '+'); `allow_inf` for ASF limits.
+std::optional<double> to_number(std::string_view token, bool allow_inf = false) {
+  if (!token.empty() && token[0] == '+') token.remove_prefix(1);
+  if (allow_inf) {
+    if (token == "inf") return std::numeric_limits<double>::infinity();
+    if (token == "-inf") return -std::numeric_limits<double>::infinity();
+  }
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (ec != std::errc() || end != token.data() + token.size() || !std::isfinite(value)) {
+    return std::nullopt;
+  }
+  return value;
+}
+
+double number_at(const std::vector<std::string_view>& tokens, std::size_t i,
+                 const std::string& source, std::int64_t line, const char* what) {
+  if (i >= tokens.size()) fail(source, line, fmt::format("expected {}, found end of line", what));
+  const auto value = to_number(tokens[i]);
+  if (!value)
+    fail(source, line, fmt::format("expected {} (a finite number), found '{}'", what, tokens[i]));
+  return *value;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+Eigen::Matrix3d elementary(char axis, double angle_rad) {
+  const Eigen::Vector3d unit = axis == 'x'   ? Eigen::Vector3d::UnitX()
+                               : axis == 'y' ? Eigen::Vector3d::UnitY()
+                                             : Eigen::Vector3d::UnitZ();
+  return Eigen::AngleAxisd(angle_rad, unit).toRotationMatrix();
+}
+
+/// ASF lists rotations in the order they apply: "XYZ" with angles (a, b, c) is Rz(c)·Ry(b)·Rx(a).
+Eigen::Matrix3d asf_rotation(const std::array<double, 3>& angles_rad, const std::string& order) {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  for (char axis : order)
+    r = elementary(axis, angles_rad[static_cast<std::size_t>(axis - 'x')]) * r;
+  return r;
+}
+
+bool is_rotation(Channel c) {
+  return c == Channel::Xrotation || c == Channel::Yrotation || c == Channel::Zrotation;
+}
+
+/// The permutation that reverses the rotation channels among themselves, leaving translations in
+/// place: dof order → shared channel order, and (being an involution) back. perm[i] is the slot
+/// the i-th listed channel moves to.
+std::vector<int> rotation_reversal(const std::vector<Channel>& listed) {
+  std::vector<int> rotation_slots;
+  for (std::size_t i = 0; i < listed.size(); ++i) {
+    if (is_rotation(listed[i])) rotation_slots.push_back(static_cast<int>(i));
+  }
+  std::vector<int> perm(listed.size());
+  for (std::size_t i = 0; i < listed.size(); ++i) perm[i] = static_cast<int>(i);
+  for (std::size_t k = 0; k < rotation_slots.size(); ++k) {
+    perm[static_cast<std::size_t>(rotation_slots[k])] =
+        rotation_slots[rotation_slots.size() - 1 - k];
+  }
+  return perm;
+}
+
+std::optional<Channel> channel_from_dof(std::string_view token) {
+  const std::string t = lower(token);
+  if (t == "tx") return Channel::Xposition;
+  if (t == "ty") return Channel::Yposition;
+  if (t == "tz") return Channel::Zposition;
+  if (t == "rx") return Channel::Xrotation;
+  if (t == "ry") return Channel::Yrotation;
+  if (t == "rz") return Channel::Zrotation;
+  return std::nullopt;
+}
+
+/// Parses a dof / order list (tokens from index `first`) into shared-order channels.
+std::vector<Channel> parse_dofs(const std::vector<std::string_view>& tokens, std::size_t first,
+                                const std::string& source, std::int64_t line) {
+  std::vector<Channel> listed;
+  for (std::size_t i = first; i < tokens.size(); ++i) {
+    if (lower(tokens[i]) == "l") {
+      fail(source, line, "the length dof 'l' is not supported (expected tx ty tz rx ry rz)");
+    }
+    const auto c = channel_from_dof(tokens[i]);
+    if (!c)
+      fail(source, line, fmt::format("expected a dof (tx ty tz rx ry rz), found '{}'", tokens[i]));
+    if (std::find(listed.begin(), listed.end(), *c) != listed.end()) {
+      fail(source, line, fmt::format("dof '{}' listed twice", tokens[i]));
+    }
+    listed.push_back(*c);
+  }
+  const auto perm = rotation_reversal(listed);
+  std::vector<Channel> channels(listed.size());
+  for (std::size_t i = 0; i < listed.size(); ++i)
+    channels[static_cast<std::size_t>(perm[i])] = listed[i];
+  return channels;
+}
+
+/// An axis order token such as "XYZ": a permutation of x, y, z.
+std::string parse_order(std::string_view token, const std::string& source, std::int64_t line) {
+  std::string order = lower(token);
+  std::string sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  if (sorted != "xyz")
+    fail(source, line, fmt::format("expected an axis order such as XYZ, found '{}'", token));
+  return order;
+}
+
+struct AsfBone {
+  std::string name;
+  std::int64_t line = 0;
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+  double length = 0.0;
+  std::optional<Eigen::Matrix3d> axis;
+  std::vector<Channel> channels;
+  std::int64_t limits_line = 0;
+  std::size_t limit_values = 0;
+};
+
+struct AsfRoot {
+  bool seen = false;
+  std::vector<Channel> channels;
+  std::string axis_order = "xyz";
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::array<double, 3> orientation{0.0, 0.0, 0.0};
+};
+
+/// The state of one ASF parse; each section has its own method.
+class AsfParser {
+ public:
+  AsfParser(std::string_view text, const std::string& source, const ReadOptions& options,
+            std::vector<std::string>& warnings)
+      : reader_(text), source_(source), options_(options), warnings_(warnings) {}
+
+  Skeleton parse(double* mm_per_unit_out) {
+    std::vector<std::string_view> t;
+    bool any_section = false;
+    while (reader_.next(t)) {
+      if (t[0][0] != ':')
+        fail(source_, reader_.line(),
+             fmt::format("expected a ':section' keyword, found '{}'", t[0]));
+      any_section = true;
+      const std::string section = lower(t[0]);
+      if (section == ":version" || section == ":name") continue;
+      if (section == ":units") {
+        parse_units();
+      } else if (section == ":documentation") {
+        skip_section();
+      } else if (section == ":root") {
+        parse_root();
+      } else if (section == ":bonedata") {
+        parse_bonedata();
+      } else if (section == ":hierarchy") {
+        parse_hierarchy();
+      } else {
+        warnings_.push_back(
+            fmt::format("{}:{}: unknown section '{}' skipped", source_, reader_.line(), t[0]));
+        skip_section();
+      }
+    }
+    if (!any_section)
+      fail(source_, std::max<std::int64_t>(reader_.line(), 1),
+           "expected an ASF file (':version', ':units', ':root', …), found no sections");
+    if (!root_.seen) fail(source_, reader_.line(), "expected a :root section");
+    if (!hierarchy_seen_) fail(source_, reader_.line(), "expected a :hierarchy section");
+    Skeleton skeleton = build();
+    if (mm_per_unit_out) *mm_per_unit_out = resolve_unit();
+    return skeleton;
+  }
+
+ private:
+  /// Skips lines up to the next ':section' line.
+  void skip_section() {
+    std::vector<std::string_view> t;
+    while (reader_.next(t)) {
+      if (t[0][0] == ':') {
+        reader_.unread();
+        return;
+      }
+    }
+  }
+
+  void parse_units() {
+    std::vector<std::string_view> t;
+    while (reader_.next(t)) {
+      if (t[0][0] == ':') {
+        reader_.unread();
+        return;
+      }
+      const std::string key = lower(t[0]);
+      const auto line = reader_.line();
+      if (key == "length" || key == "mass") {
+        const double v = number_at(t, 1, source_, line, key.c_str());
+        if (!(v > 0.0))
+          fail(source_, line, fmt::format("expected a positive {} unit, found {}", key, v));
+        if (key == "length") length_unit_ = v;
+      } else if (key == "angle") {
+        const std::string a = t.size() > 1 ? lower(t[1]) : "";
+        if (a == "deg" || a == "degree" || a == "degrees") {
+          radians_per_angle_unit_ = 1.0 / kDegPerRad;
+        } else if (a == "rad" || a == "radian" || a == "radians") {
+          radians_per_angle_unit_ = 1.0;
+        } else {
+          fail(source_, line,
+               fmt::format("expected angle deg or rad, found '{}'", t.size() > 1 ? t[1] : ""));
+        }
+      } else {
+        warnings_.push_back(fmt::format("{}:{}: unknown unit '{}' ignored", source_, line, t[0]));
+      }
+    }
+  }
+
+  std::array<double, 3> three_numbers(const std::vector<std::string_view>& t, const char* what) {
+    if (t.size() < 4)
+      fail(source_, reader_.line(), fmt::format("expected 3 numbers after '{}'", what));
+    return {number_at(t, 1, source_, reader_.line(), what),
+            number_at(t, 2, source_, reader_.line(), what),
+            number_at(t, 3, source_, reader_.line(), what)};
+  }
+
+  void parse_root() {
+    if (root_.seen) fail(source_, reader_.line(), "expected one :root section, found a second");
+    root_.seen = true;
+    std::vector<std::string_view> t;
+    while (reader_.next(t)) {
+      if (t[0][0] == ':') {
+        reader_.unread();
+        return;
+      }
+      const std::string key = lower(t[0]);
+      if (key == "order") {
+        root_.channels = parse_dofs(t, 1, source_, reader_.line());
+      } else if (key == "axis") {
+        if (t.size() < 2) fail(source_, reader_.line(), "expected an axis order after 'axis'");
+        root_.axis_order = parse_order(t[1], source_, reader_.line());
+      } else if (key == "position") {
+        const auto p = three_numbers(t, "position");
+        root_.position = Eigen::Vector3d(p[0], p[1], p[2]);
+      } else if (key == "orientation") {
+        root_.orientation = three_numbers(t, "orientation");
+      } else {
+        warnings_.push_back(
+            fmt::format("{}:{}: unknown root key '{}' ignored", source_, reader_.line(), t[0]));
+      }
+    }
+  }
+
+  void parse_bonedata() {
+    std::vector<std::string_view> t;
+    while (reader_.next(t)) {
+      if (t[0][0] == ':') {
+        reader_.unread();
+        return;
+      }
+      if (lower(t[0]) != "begin")
+        fail(source_, reader_.line(), fmt::format("expected 'begin' of a bone, found '{}'", t[0]));
+      parse_bone();
+    }
+  }
+
+  void parse_bone() {
+    AsfBone bone;
+    bone.line = reader_.line();
+    bool has_direction = false, has_length = false;
+    std::vector<std::string_view> t;
+    while (true) {
+      if (!reader_.next(t))
+        fail(source_, reader_.line(),
+             fmt::format("expected 'end' of the bone begun at line {}, found the end of the file",
+                         bone.line));
+      const std::string key = lower(t[0]);
+      const auto line = reader_.line();
+      if (key == "end") break;
+      if (t[0][0] == ':' || key == "begin")
+        fail(source_, line,
+             fmt::format("expected 'end' of the bone begun at line {}, found '{}'", bone.line,
+                         t[0]));
+      if (key == "id" || key == "bodymass" || key == "cofmass") {
+        number_at(t, 1, source_, line, key.c_str());
+      } else if (key == "name") {
+        if (t.size() != 2) fail(source_, line, "expected one bone name after 'name'");
+        bone.name = std::string(t[1]);
+      } else if (key == "direction") {
+        const auto d = three_numbers(t, "direction");
+        bone.direction = Eigen::Vector3d(d[0], d[1], d[2]);
+        has_direction = true;
+      } else if (key == "length") {
+        bone.length = number_at(t, 1, source_, line, "length");
+        if (bone.length < 0.0)
+          fail(source_, line, fmt::format("expected a length >= 0, found {}", bone.length));
+        has_length = true;
+      } else if (key == "axis") {
+        const auto a = three_numbers(t, "axis");
+        if (t.size() < 5)
+          fail(source_, line, "expected an axis order (e.g. XYZ) after the 3 axis angles");
+        const std::string order = parse_order(t[4], source_, line);
+        bone.axis = asf_rotation({a[0] * radians_per_angle_unit_, a[1] * radians_per_angle_unit_,
+                                  a[2] * radians_per_angle_unit_},
+                                 order);
+      } else if (key == "dof") {
+        bone.channels = parse_dofs(t, 1, source_, line);
+      } else if (key == "limits") {
+        bone.limits_line = line;
+        count_limits(t, 1, bone);
+      } else if (t[0][0] == '(' && bone.limits_line > 0) {
+        count_limits(t, 0, bone);
+      } else {
+        warnings_.push_back(
+            fmt::format("{}:{}: unknown bone key '{}' ignored", source_, line, t[0]));
+      }
+    }
+    if (bone.name.empty()) fail(source_, bone.line, "expected a 'name' in this bone");
+    if (!has_direction || !has_length)
+      fail(source_, bone.line,
+           fmt::format("expected 'direction' and 'length' in bone '{}'", bone.name));
+    const double norm = bone.direction.norm();
+    if (norm == 0.0 && bone.length > 0.0)
+      fail(source_, bone.line,
+           fmt::format("expected a non-zero direction in bone '{}'", bone.name));
+    // ASF's direction is a unit vector; files print it rounded, so renormalise.
+    if (norm > 0.0) bone.direction /= norm;
+    if (bone.limits_line > 0 && bone.limit_values != 2 * bone.channels.size()) {
+      fail(source_, bone.limits_line,
+           fmt::format("expected {} limit pairs (one per dof) in bone '{}', found {} values",
+                       bone.channels.size(), bone.name, bone.limit_values));
+    }
+    if (bone.name == "root" || bone_index_.count(bone.name)) {
+      fail(source_, bone.line, fmt::format("bone name '{}' used twice", bone.name));
+    }
+    bone_index_[bone.name] = bones_.size();
+    bones_.push_back(std::move(bone));
+  }
+
+  /// Limits are "(min max)" pairs, possibly one per line, with inf allowed.
+  void count_limits(const std::vector<std::string_view>& t, std::size_t first, AsfBone& bone) {
+    for (std::size_t i = first; i < t.size(); ++i) {
+      std::string_view tok = t[i];
+      while (!tok.empty() && tok.front() == '(') tok.remove_prefix(1);
+      while (!tok.empty() && tok.back() == ')') tok.remove_suffix(1);
+      if (tok.empty()) continue;
+      if (!to_number(tok, true))
+        fail(source_, reader_.line(), fmt::format("expected a limit value, found '{}'", t[i]));
+      ++bone.limit_values;
+    }
+  }
+
+  void parse_hierarchy() {
+    hierarchy_seen_ = true;
+    std::vector<std::string_view> t;
+    if (!reader_.next(t) || lower(t[0]) != "begin")
+      fail(source_, reader_.line(), "expected 'begin' after :hierarchy");
+    while (true) {
+      if (!reader_.next(t))
+        fail(source_, reader_.line(), "expected 'end' of :hierarchy, found the end of the file");
+      if (lower(t[0]) == "end") return;
+      const std::string parent(t[0]);
+      if (parent != "root" && !bone_index_.count(parent))
+        fail(source_, reader_.line(), fmt::format("unknown bone '{}' in :hierarchy", parent));
+      for (std::size_t i = 1; i < t.size(); ++i) {
+        const std::string child(t[i]);
+        if (!bone_index_.count(child))
+          fail(source_, reader_.line(), fmt::format("unknown bone '{}' in :hierarchy", child));
+        if (parent_of_.count(child))
+          fail(source_, reader_.line(), fmt::format("bone '{}' given a second parent", child));
+        parent_of_[child] = parent;
+        children_[parent].push_back(child);
+      }
+    }
+  }
+
+  Skeleton build() {
+    Skeleton skeleton;
+    Joint root;
+    root.name = "root";
+    root.offset = root_.position;
+    root.channels = root_.channels;
+    root.axis = asf_rotation({root_.orientation[0] * radians_per_angle_unit_,
+                              root_.orientation[1] * radians_per_angle_unit_,
+                              root_.orientation[2] * radians_per_angle_unit_},
+                             root_.axis_order);
+    skeleton.joints.push_back(root);
+    // Depth-first, children in the order :hierarchy lists them; explicit stack so a deep
+    // (hostile) chain cannot overflow the call stack.
+    struct Pending {
+      std::string bone;
+      int parent_joint;
+      Eigen::Vector3d offset;
+    };
+    std::vector<Pending> stack;
+    auto push_children = [&](const std::string& parent, int parent_joint,
+                             const Eigen::Vector3d& offset) {
+      const auto it = children_.find(parent);
+      if (it == children_.end()) return;
+      for (auto c = it->second.rbegin(); c != it->second.rend(); ++c)
+        stack.push_back({*c, parent_joint, offset});
+    };
+    push_children("root", 0, Eigen::Vector3d::Zero());
+    while (!stack.empty()) {
+      Pending p = std::move(stack.back());
+      stack.pop_back();
+      const AsfBone& bone = bones_[bone_index_.at(p.bone)];
+      Joint joint;
+      joint.name = bone.name;
+      joint.parent = p.parent_joint;
+      joint.offset = p.offset;
+      joint.channels = bone.channels;
+      if (bone.axis) joint.axis = *bone.axis;
+      const int index = static_cast<int>(skeleton.joints.size());
+      skeleton.joints.push_back(std::move(joint));
+      const Eigen::Vector3d bone_vector = bone.direction * bone.length;
+      if (children_.count(bone.name)) {
+        push_children(bone.name, index, bone_vector);
+      } else {
+        Joint end;
+        end.name = bone.name + "_End";
+        end.parent = index;
+        end.offset = bone_vector;
+        end.end_site = true;
+        skeleton.joints.push_back(std::move(end));
+      }
+    }
+    for (const auto& bone : bones_) {
+      if (!parent_of_.count(bone.name))
+        fail(source_, bone.line, fmt::format("bone '{}' is not in the :hierarchy", bone.name));
+    }
+    // Every bone has one parent and all hang from the root, so a cycle shows as a bone never
+    // reached from the root.
+    if (skeleton.joints.size() < bones_.size() + 1)
+      fail(source_, reader_.line(),
+           "the :hierarchy has a cycle (some bones are not reached from the root)");
+    std::set<std::string> names;
+    for (const auto& j : skeleton.joints) {
+      if (!names.insert(j.name).second)
+        fail(source_, reader_.line(),
+             fmt::format("joint name '{}' occurs twice (a bone named like an End Site)", j.name));
+    }
+    return skeleton;
+  }
+
+  double resolve_unit() {
+    if (length_unit_) return kMmPerInch / *length_unit_;
+    if (options_.mm_per_unit) return *options_.mm_per_unit;
+    warnings_.push_back(fmt::format(
+        "{}: no ':units length'; assuming the Acclaim default (1 unit = 1 inch = 25.4 mm)",
+        source_));
+    return kMmPerInch;
+  }
+
+  LineReader reader_;
+  const std::string& source_;
+  const ReadOptions& options_;
+  std::vector<std::string>& warnings_;
+  std::optional<double> length_unit_;
+  double radians_per_angle_unit_ = 1.0 / kDegPerRad;
+  AsfRoot root_;
+  std::vector<AsfBone> bones_;
+  std::map<std::string, std::size_t> bone_index_;
+  std::map<std::string, std::string> parent_of_;
+  std::map<std::string, std::vector<std::string>> children_;
+  bool hierarchy_seen_ = false;
+};
+
+std::string read_text_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(fmt::format("{}: cannot open for reading", path.string()));
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw IoError(fmt::format("{}: read failed", path.string()));
+  return buffer.str();
+}
+
+}  // namespace
+
+Skeleton parse_asf(std::string_view text, const std::string& source_name,
+                   const ReadOptions& options, std::vector<std::string>& warnings,
+                   double* mm_per_unit_out) {
+  return AsfParser(text, source_name, options, warnings).parse(mm_per_unit_out);
+}
+
+Skeleton read_asf(const std::filesystem::path& asf, const ReadOptions& options,
+                  std::vector<std::string>& warnings, double* mm_per_unit_out) {
+  return parse_asf(read_text_file(asf), asf.string(), options, warnings, mm_per_unit_out);
+}
+
+SkeletalMotion parse_amc(std::string_view text, const std::string& source_name,
+                         const Skeleton& skeleton, double mm_per_unit, const ReadOptions& options,
+                         std::vector<std::string>& warnings) {
+  // Where each joint's AMC values go in a frame row (Skeleton's own helpers live in another
+  // file; the layout is simple enough to compute here).
+  struct Target {
+    int joint;
+    int first_column;
+    std::vector<int> perm;  // AMC value k → column first_column + perm[k]
+  };
+  std::map<std::string, std::size_t, std::less<>> target_of;
+  std::vector<Target> targets;
+  int columns = 0;
+  for (std::size_t j = 0; j < skeleton.joints.size(); ++j) {
+    const Joint& joint = skeleton.joints[j];
+    if (!joint.channels.empty()) {
+      target_of[joint.name] = targets.size();
+      targets.push_back({static_cast<int>(j), columns, rotation_reversal(joint.channels)});
+    }
+    columns += static_cast<int>(joint.channels.size());
+  }
+
+  LineReader reader(text);
+  std::vector<std::string_view> t;
+  bool fully_specified = false;
+  double degrees_per_value = 1.0;
+  std::vector<double> values;  // frames × columns, row-major
+  std::int64_t frames = 0;
+  std::int64_t last_frame_number = 0;
+  std::int64_t frame_line = 0;
+  std::vector<char> seen(targets.size(), 0);
+  std::int64_t absent = 0;
+  std::string first_absent;
+  std::int64_t first_absent_line = 0;
+
+  auto finish_frame = [&] {
+    if (frames == 0) return;
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      if (seen[k]) continue;
+      if (absent++ == 0) {
+        first_absent = fmt::format("bone '{}' absent from frame {}",
+                                   skeleton.joints[static_cast<std::size_t>(targets[k].joint)].name,
+                                   last_frame_number);
+        first_absent_line = frame_line;
+      }
+    }
+  };
+
+  while (reader.next(t)) {
+    const auto line = reader.line();
+    if (t[0][0] == ':') {
+      const std::string key = lower(t[0]);
+      if (frames > 0)
+        fail(source_name, line,
+             fmt::format("expected a bone line or frame number, found '{}'", t[0]));
+      if (key == ":fully-specified") {
+        fully_specified = true;
+      } else if (key == ":degrees") {
+        degrees_per_value = 1.0;
+      } else if (key == ":radians") {
+        degrees_per_value = kDegPerRad;
+      } else {
+        warnings.push_back(
+            fmt::format("{}:{}: unknown keyword '{}' ignored", source_name, line, t[0]));
+      }
+      continue;
+    }
+    if (t.size() == 1 &&
+        std::all_of(t[0].begin(), t[0].end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      std::int64_t number = 0;
+      const auto [end, ec] = std::from_chars(t[0].data(), t[0].data() + t[0].size(), number);
+      if (ec != std::errc() || end != t[0].data() + t[0].size())
+        fail(source_name, line, fmt::format("expected a frame number, found '{}'", t[0]));
+      if (frames > 0 && number != last_frame_number + 1) {
+        fail(source_name, line,
+             fmt::format("expected frame number {}, found {}", last_frame_number + 1, number));
+      }
+      finish_frame();
+      ++frames;
+      last_frame_number = number;
+      frame_line = line;
+      values.resize(values.size() + static_cast<std::size_t>(columns), 0.0);
+      std::fill(seen.begin(), seen.end(), 0);
+      continue;
+    }
+    if (frames == 0)
+      fail(source_name, line,
+           fmt::format("expected a frame number before the first bone line, found '{}'", t[0]));
+    const auto it = target_of.find(t[0]);
+    if (it == target_of.end()) {
+      fail(source_name, line,
+           fmt::format("expected a bone of the skeleton that has dofs, found '{}'", t[0]));
+    }
+    const std::size_t k = it->second;
+    if (seen[k])
+      fail(source_name, line,
+           fmt::format("bone '{}' given twice in frame {}", t[0], last_frame_number));
+    seen[k] = 1;
+    const Target& target = targets[k];
+    const Joint& joint = skeleton.joints[static_cast<std::size_t>(target.joint)];
+    if (t.size() - 1 != joint.channels.size()) {
+      fail(source_name, line,
+           fmt::format("expected {} values for bone '{}', found {}", joint.channels.size(), t[0],
+                       t.size() - 1));
+    }
+    double* row =
+        values.data() + static_cast<std::size_t>(frames - 1) * static_cast<std::size_t>(columns);
+    for (std::size_t v = 0; v < target.perm.size(); ++v) {
+      const auto slot = static_cast<std::size_t>(target.perm[v]);
+      double value = number_at(t, v + 1, source_name, line, "a dof value");
+      if (is_rotation(joint.channels[slot])) value *= degrees_per_value;
+      row[static_cast<std::size_t>(target.first_column) + slot] = value;
+    }
+  }
+  finish_frame();
+  if (frames == 0)
+    fail(source_name, std::max<std::int64_t>(reader.line(), 1),
+         "expected at least one frame (a frame number line), found none");
+  if (absent > 0) {
+    const std::string what = fmt::format("{} bone-frames absent (first: {}), set to the rest pose",
+                                         absent, first_absent);
+    if (fully_specified && !options.lenient) {
+      fail(source_name, first_absent_line,
+           fmt::format("the file says :FULLY-SPECIFIED but {}", what), true);
+    }
+    warnings.push_back(fmt::format("{}: {}", source_name, what));
+  }
+  warnings.push_back(fmt::format("{}: AMC files hold no frame rate; assuming {} fps (CMU)",
+                                 source_name, kAmcDefaultFps));
+
+  SkeletalMotion motion;
+  motion.skeleton = skeleton;
+  motion.fps = kAmcDefaultFps;
+  motion.mm_per_unit = mm_per_unit;
+  motion.channel_values =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          values.data(), frames, columns);
+  return motion;
+}
+
+std::filesystem::path default_asf_for(const std::filesystem::path& amc) {
+  const std::string stem = amc.stem().string();
+  const std::string subject = stem.substr(0, stem.find('_'));
+  return amc.parent_path() / (subject + ".asf");
+}
+
+SkeletalMotion read_amc(const std::filesystem::path& amc, const ReadOptions& options,
+                        std::vector<std::string>& warnings) {
+  const std::filesystem::path asf = options.skeleton ? *options.skeleton : default_asf_for(amc);
+  if (!std::filesystem::exists(asf)) {
+    throw ParseError(
+        amc.string(), FileLocation{},
+        fmt::format(
+            "needs its skeleton, but {} does not exist ({}; give one with --skeleton FILE.asf)",
+            asf.string(), options.skeleton ? "as given" : "the subject's .asf beside the AMC"));
+  }
+  const std::string amc_text = read_text_file(amc);
+  double mm_per_unit = 1.0;
+  const Skeleton skeleton = read_asf(asf, options, warnings, &mm_per_unit);
+  return parse_amc(amc_text, amc.string(), skeleton, mm_per_unit, options, warnings);
+}
+
+}  // namespace duet

@@ -1,0 +1,486 @@
+#include "duet/io/c3d.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+
+#include "duet/io/error.hpp"
+
+namespace duet {
+namespace {
+
+constexpr std::size_t kBlock = 512;
+constexpr std::uint8_t kKey = 0x50;
+
+enum class Processor { Intel = 84, Dec = 85, Mips = 86 };
+
+const char* processor_name(Processor p) {
+  switch (p) {
+    case Processor::Intel:
+      return "Intel";
+    case Processor::Dec:
+      return "DEC";
+    case Processor::Mips:
+      return "MIPS";
+  }
+  return "?";
+}
+
+/// Bounds-checked little/big-endian and VAX reads from the file's bytes. Every read names what
+/// it wanted, so a short file fails with the offset and the missing field.
+class ByteReader {
+ public:
+  ByteReader(std::span<const std::uint8_t> bytes, const std::string& source, Processor processor)
+      : bytes_(bytes), source_(source), processor_(processor) {}
+
+  std::size_t size() const { return bytes_.size(); }
+  Processor processor() const { return processor_; }
+
+  void need(std::size_t offset, std::size_t count, const char* what) const {
+    if (offset > bytes_.size() || count > bytes_.size() - offset) {
+      throw ParseError(
+          source_,
+          FileLocation{std::nullopt, static_cast<std::int64_t>(std::min(offset, bytes_.size()))},
+          fmt::format("expected {} ({} bytes at byte offset {}), but the file ends at {} bytes",
+                      what, count, offset, bytes_.size()));
+    }
+  }
+  std::uint8_t u8(std::size_t offset, const char* what) const {
+    need(offset, 1, what);
+    return bytes_[offset];
+  }
+  std::int8_t i8(std::size_t offset, const char* what) const {
+    return static_cast<std::int8_t>(u8(offset, what));
+  }
+  std::uint16_t u16(std::size_t offset, const char* what) const {
+    need(offset, 2, what);
+    const unsigned a = bytes_[offset], b = bytes_[offset + 1];
+    return static_cast<std::uint16_t>(processor_ == Processor::Mips ? (a << 8) | b : (b << 8) | a);
+  }
+  std::int16_t i16(std::size_t offset, const char* what) const {
+    return static_cast<std::int16_t>(u16(offset, what));
+  }
+  float f32(std::size_t offset, const char* what) const {
+    need(offset, 4, what);
+    const std::uint32_t b0 = bytes_[offset], b1 = bytes_[offset + 1], b2 = bytes_[offset + 2],
+                        b3 = bytes_[offset + 3];
+    switch (processor_) {
+      case Processor::Intel:
+        return std::bit_cast<float>(b0 | b1 << 8 | b2 << 16 | b3 << 24);
+      case Processor::Mips:
+        return std::bit_cast<float>(b3 | b2 << 8 | b1 << 16 | b0 << 24);
+      case Processor::Dec:
+        return vax_float(b1 << 24 | b0 << 16 | b3 << 8 | b2);
+    }
+    return 0.0f;
+  }
+  std::string text(std::size_t offset, std::size_t count, const char* what) const {
+    need(offset, count, what);
+    return std::string(reinterpret_cast<const char*>(bytes_.data() + offset), count);
+  }
+
+ private:
+  /// VAX F_floating (words swapped into `bits`): sign, 8-bit exponent biased by 128, and a
+  /// 0.1f mantissa with a hidden bit, i.e. value = (2^23 + f) · 2^(e − 128 − 24). e = 0 is zero
+  /// (or, with the sign set, a reserved operand, read as NaN).
+  static float vax_float(std::uint32_t bits) {
+    const bool negative = bits >> 31;
+    const int exponent = static_cast<int>((bits >> 23) & 0xff);
+    const std::uint32_t fraction = bits & 0x7fffff;
+    if (exponent == 0) return negative ? std::numeric_limits<float>::quiet_NaN() : 0.0f;
+    const double value = std::ldexp(static_cast<double>(fraction | 0x800000), exponent - 128 - 24);
+    return static_cast<float>(negative ? -value : value);
+  }
+
+  std::span<const std::uint8_t> bytes_;
+  const std::string& source_;
+  Processor processor_;
+};
+
+struct Parameter {
+  std::int8_t type = 0;  // -1 char, 1 byte, 2 int16, 4 float
+  std::vector<std::size_t> dims;
+  std::size_t data_offset = 0;
+  std::size_t elements = 1;
+};
+
+/// The parameter section: "GROUP:NAME" (upper case) → parameter.
+struct Parameters {
+  Processor processor = Processor::Intel;
+  std::map<std::string, Parameter> by_name;
+  const Parameter* find(const std::string& name) const {
+    const auto it = by_name.find(name);
+    return it == by_name.end() ? nullptr : &it->second;
+  }
+};
+
+std::string upper(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  return s;
+}
+
+std::string trimmed(const std::string& s) {
+  const auto keep = [](unsigned char c) { return c > ' ' && c < 0x7f; };
+  std::size_t a = 0, b = s.size();
+  while (a < b && !keep(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && !keep(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
+
+[[noreturn]] void fail_at(const std::string& source, std::size_t offset,
+                          const std::string& expected, bool lenient_could_read = false) {
+  throw ParseError(source, FileLocation{std::nullopt, static_cast<std::int64_t>(offset)}, expected,
+                   lenient_could_read);
+}
+
+Parameters parse_parameters(std::span<const std::uint8_t> bytes, const std::string& source,
+                            std::size_t start) {
+  const ByteReader probe(bytes, source, Processor::Intel);
+  const auto processor_byte = probe.u8(start + 3, "the parameter section's processor type");
+  if (processor_byte < 84 || processor_byte > 86) {
+    fail_at(source, start + 3,
+            fmt::format("expected a processor type 84 (Intel), 85 (DEC) or 86 (MIPS), found {}",
+                        processor_byte));
+  }
+  Parameters params;
+  params.processor = static_cast<Processor>(processor_byte);
+  const ByteReader in(bytes, source, params.processor);
+  // The section's own block count is often wrong in real files; the file's end bounds it.
+  const std::size_t end = bytes.size();
+  std::map<int, std::string> group_names;
+  std::vector<std::pair<int, std::pair<std::string, Parameter>>> pending;
+  std::size_t pos = start + 4;
+  while (pos + 2 <= end) {
+    const int name_length = std::abs(static_cast<int>(in.i8(pos, "a parameter name length")));
+    const int id = in.i8(pos + 1, "a group id");
+    if (name_length == 0) break;
+    if (id == 0) fail_at(source, pos + 1, "expected a non-zero group id in the parameter section");
+    const std::string name =
+        upper(in.text(pos + 2, static_cast<std::size_t>(name_length), "a parameter name"));
+    const std::size_t offset_pos = pos + 2 + static_cast<std::size_t>(name_length);
+    const int next = in.i16(offset_pos, "the offset to the next parameter");
+    if (id < 0) {
+      group_names[-id] = name;
+    } else {
+      Parameter p;
+      p.type = in.i8(offset_pos + 2, "a parameter type");
+      if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) {
+        fail_at(source, offset_pos + 2,
+                fmt::format("expected a parameter type -1, 1, 2 or 4 for '{}', found {}", name,
+                            p.type));
+      }
+      const std::size_t dim_count = in.u8(offset_pos + 3, "a parameter's dimension count");
+      for (std::size_t d = 0; d < dim_count; ++d) {
+        const std::size_t dim = in.u8(offset_pos + 4 + d, "a parameter dimension");
+        p.dims.push_back(dim);
+        // Bound the product by the file size before it can overflow.
+        p.elements *= dim;
+        if (p.elements > end)
+          fail_at(source, offset_pos + 4 + d,
+                  fmt::format("parameter '{}' is larger than the file", name));
+      }
+      p.data_offset = offset_pos + 4 + dim_count;
+      in.need(p.data_offset, p.elements * static_cast<std::size_t>(std::abs(p.type)),
+              "parameter data");
+      pending.push_back({id, {name, p}});
+    }
+    if (next == 0) break;
+    if (next < 0)
+      fail_at(source, offset_pos,
+              fmt::format("expected a positive offset to the next parameter after '{}', found {}",
+                          name, next));
+    pos = offset_pos + static_cast<std::size_t>(next);
+  }
+  for (auto& [id, named] : pending) {
+    const auto g = group_names.find(id);
+    if (g == group_names.end())
+      continue;  // a parameter of an undeclared group is unreachable by name
+    params.by_name[g->second + ":" + named.first] = named.second;
+  }
+  return params;
+}
+
+/// A numeric parameter's element i as a double (int16 read signed unless `unsigned16`).
+std::optional<double> number(const Parameters& params, const ByteReader& in,
+                             const std::string& name, std::size_t i = 0, bool unsigned16 = false) {
+  const Parameter* p = params.find(name);
+  if (!p || p->type == -1 || i >= p->elements) return std::nullopt;
+  const std::size_t at = p->data_offset + i * static_cast<std::size_t>(p->type);
+  switch (p->type) {
+    case 1:
+      return in.u8(at, "parameter data");
+    case 2:
+      return unsigned16 ? double(in.u16(at, "parameter data"))
+                        : double(in.i16(at, "parameter data"));
+    default:
+      return in.f32(at, "parameter data");
+  }
+}
+
+/// A character parameter as strings: dims[0] characters each.
+std::vector<std::string> strings(const Parameters& params, const ByteReader& in,
+                                 const std::string& name) {
+  const Parameter* p = params.find(name);
+  std::vector<std::string> out;
+  if (!p || p->type != -1) return out;
+  if (p->dims.empty()) return {trimmed(in.text(p->data_offset, p->elements, "parameter text"))};
+  const std::size_t length = p->dims[0];
+  if (length == 0) return out;
+  for (std::size_t k = 0; k < p->elements / length; ++k) {
+    out.push_back(trimmed(in.text(p->data_offset + k * length, length, "parameter text")));
+  }
+  return out;
+}
+
+struct Header {
+  std::size_t param_block = 0;
+  std::size_t points = 0;
+  std::size_t analog_per_frame = 0;
+  std::size_t first_frame = 0;
+  std::size_t last_frame = 0;
+  double scale = 0.0;
+  std::size_t data_start_block = 0;
+  double rate = 0.0;
+};
+
+Header read_header(const ByteReader& in) {
+  Header h;
+  h.param_block = in.u8(0, "the parameter block number");
+  h.points = in.u16(2, "the header point count");
+  h.analog_per_frame = in.u16(4, "the header analog count");
+  h.first_frame = in.u16(6, "the header first frame");
+  h.last_frame = in.u16(8, "the header last frame");
+  h.scale = in.f32(12, "the header scale");
+  h.data_start_block = in.u16(16, "the header data start block");
+  h.rate = in.f32(20, "the header frame rate");
+  return h;
+}
+
+/// Whether the header alone describes a readable layout (used to guess the processor when the
+/// parameter section is unusable, and to say whether --lenient could read the file).
+bool plausible(const Header& h, std::size_t size) {
+  return h.data_start_block >= 2 && (h.data_start_block - 1) * kBlock <= size &&
+         h.first_frame >= 1 && h.last_frame >= h.first_frame && std::isfinite(h.scale) &&
+         h.scale != 0.0 && std::abs(h.scale) < 1e6 && std::isfinite(h.rate) && h.rate > 1e-3 &&
+         h.rate < 1e6;
+}
+
+double unit_mm(const std::string& unit, const std::string& source, std::size_t offset,
+               const ReadOptions& options, std::vector<std::string>& warnings) {
+  const std::string u = upper(unit);
+  if (u == "MM") return 1.0;
+  if (u == "CM") return 10.0;
+  if (u == "M") return 1000.0;
+  if (u == "IN" || u == "INCH") return 25.4;
+  if (u.empty()) {
+    if (options.mm_per_unit) return *options.mm_per_unit;
+    return 1.0;
+  }
+  if (options.mm_per_unit) {
+    warnings.push_back(fmt::format("{}: unknown POINT:UNITS '{}'; using the unit given ({} mm)",
+                                   source, unit, *options.mm_per_unit));
+    return *options.mm_per_unit;
+  }
+  fail_at(
+      source, offset,
+      fmt::format("expected POINT:UNITS mm, cm, m or in, found '{}' (give the unit with --unit)",
+                  unit));
+}
+
+}  // namespace
+
+MotionClip parse_c3d(std::span<const std::uint8_t> bytes, const std::string& source_name,
+                     const ReadOptions& options, std::vector<std::string>& warnings) {
+  if (bytes.size() < kBlock) {
+    fail_at(source_name, bytes.size(),
+            fmt::format("expected a C3D file of at least one 512-byte header block, found {} bytes",
+                        bytes.size()));
+  }
+  if (bytes[1] != kKey)
+    fail_at(source_name, 1,
+            fmt::format("expected the C3D key 0x50 in byte 1, found 0x{:02x}", bytes[1]));
+
+  // What strict mode refuses but lenient mode reads: (byte offset, what was wrong).
+  std::optional<std::pair<std::size_t, std::string>> lenient_issue;
+  auto issue = [&](std::size_t offset, std::string what) {
+    if (!options.lenient && !lenient_issue) lenient_issue.emplace(offset, what);
+    if (options.lenient)
+      warnings.push_back(fmt::format("{} (byte offset {}): {}", source_name, offset, what));
+  };
+
+  const std::size_t param_block = bytes[0];
+  std::optional<Parameters> params;
+  std::optional<ParseError> param_error;
+  try {
+    if (param_block < 2)
+      fail_at(
+          source_name, 0,
+          fmt::format("expected a parameter block number >= 2 in byte 0, found {}", param_block));
+    params = parse_parameters(bytes, source_name, (param_block - 1) * kBlock);
+  } catch (const ParseError& e) {
+    param_error = e;
+  }
+
+  Processor processor = Processor::Intel;
+  Header header;
+  if (params) {
+    processor = params->processor;
+    header = read_header(ByteReader(bytes, source_name, processor));
+  } else {
+    // Word-swapped VAX floats or byte-swapped MIPS words make the wrong guess implausible.
+    bool found = false;
+    for (Processor p : {Processor::Intel, Processor::Dec, Processor::Mips}) {
+      header = read_header(ByteReader(bytes, source_name, p));
+      if (plausible(header, bytes.size())) {
+        processor = p;
+        found = true;
+        break;
+      }
+    }
+    if (!found || !options.lenient) {
+      throw ParseError(
+          source_name, param_error->where(),
+          param_error->expected() + (found ? "; the header alone describes the points" : ""),
+          found);
+    }
+    warnings.push_back(
+        fmt::format("{}: unusable parameter section ({}); read {} points from the header ({} "
+                    "processor, by plausibility), named P1…",
+                    source_name, param_error->what(), header.points, processor_name(processor)));
+  }
+  const ByteReader in(bytes, source_name, processor);
+
+  std::size_t points = header.points;
+  double scale = header.scale;
+  double rate = header.rate;
+  std::size_t data_start_block = header.data_start_block;
+  std::size_t frames =
+      header.last_frame >= header.first_frame ? header.last_frame - header.first_frame + 1 : 0;
+  std::vector<std::string> labels;
+  std::string units;
+  std::size_t units_offset = 0;
+  if (params) {
+    if (auto v = number(*params, in, "POINT:USED", 0, true)) points = static_cast<std::size_t>(*v);
+    if (auto v = number(*params, in, "POINT:SCALE")) scale = *v;
+    if (auto v = number(*params, in, "POINT:RATE")) rate = *v;
+    if (auto v = number(*params, in, "POINT:DATA_START", 0, true))
+      data_start_block = static_cast<std::size_t>(*v);
+    if (auto v = number(*params, in, "POINT:FRAMES", 0, true))
+      frames = static_cast<std::size_t>(std::max(0.0, *v));
+    labels = strings(*params, in, "POINT:LABELS");
+    // More than 255 labels continue in LABELS2, LABELS3, …
+    for (int k = 2; labels.size() < points; ++k) {
+      auto more = strings(*params, in, fmt::format("POINT:LABELS{}", k));
+      if (more.empty()) break;
+      labels.insert(labels.end(), more.begin(), more.end());
+    }
+    const auto u = strings(*params, in, "POINT:UNITS");
+    if (!u.empty()) units = u[0];
+    if (const Parameter* p = params->find("POINT:UNITS")) units_offset = p->data_offset;
+    if (points != header.points) {
+      warnings.push_back(fmt::format("{}: header says {} points, POINT:USED {}; using POINT:USED",
+                                     source_name, header.points, points));
+    }
+  }
+  if (!std::isfinite(rate) || !(rate > 0.0))
+    fail_at(source_name, 20, fmt::format("expected a positive frame rate, found {}", rate));
+  if (!std::isfinite(scale) || scale == 0.0)
+    fail_at(source_name, 12,
+            fmt::format("expected a non-zero finite point scale, found {}", scale));
+  if (data_start_block < 2)
+    fail_at(source_name, 16,
+            fmt::format("expected a data start block >= 2, found {}", data_start_block));
+  const double mm = unit_mm(units, source_name, units_offset, options, warnings);
+
+  const bool float_storage = scale < 0.0;
+  const std::size_t word = float_storage ? 4 : 2;
+  const std::size_t frame_bytes = (points * 4 + header.analog_per_frame) * word;
+  const std::size_t data_offset = (data_start_block - 1) * kBlock;
+  if (data_offset > bytes.size()) {
+    fail_at(source_name, 16,
+            fmt::format("expected the point data at block {} (byte {}), but the file has {} bytes",
+                        data_start_block, data_offset, bytes.size()));
+  }
+  std::size_t available = frames;
+  if (frame_bytes > 0) available = std::min(frames, (bytes.size() - data_offset) / frame_bytes);
+  if (available < frames) {
+    issue(data_offset + available * frame_bytes,
+          fmt::format("the file holds {} whole frames, but its frame count says {}", available,
+                      frames));
+  }
+
+  MotionClip clip;
+  clip.fps = rate;
+  std::set<std::string> seen;
+  for (std::size_t p = 0; p < points; ++p) {
+    std::string name = p < labels.size() ? labels[p] : "";
+    if (name.empty()) name = fmt::format("P{}", p + 1);
+    if (!seen.insert(name).second) {
+      issue(params && params->find("POINT:LABELS") ? params->find("POINT:LABELS")->data_offset : 0,
+            fmt::format("point label '{}' repeated", name));
+      const std::string repeated = name;
+      int k = 2;
+      do {
+        name = fmt::format("{}#{}", repeated, k++);
+      } while (!seen.insert(name).second);
+    }
+    clip.point_names.push_back(name);
+  }
+  if (lenient_issue) fail_at(source_name, lenient_issue->first, lenient_issue->second, true);
+
+  const auto frames_read = static_cast<Eigen::Index>(available);
+  clip.positions_mm.resize(frames_read, static_cast<Eigen::Index>(3 * points));
+  const double coordinate_scale = float_storage ? mm : scale * mm;
+  for (Eigen::Index f = 0; f < frames_read; ++f) {
+    const std::size_t base = data_offset + static_cast<std::size_t>(f) * frame_bytes;
+    for (std::size_t p = 0; p < points; ++p) {
+      const std::size_t at = base + p * 4 * word;
+      double xyz[3];
+      double residual;
+      if (float_storage) {
+        for (int k = 0; k < 3; ++k)
+          xyz[k] = in.f32(at + static_cast<std::size_t>(k) * 4, "a point coordinate");
+        residual = in.f32(at + 12, "a point residual");
+      } else {
+        for (int k = 0; k < 3; ++k)
+          xyz[k] = in.i16(at + static_cast<std::size_t>(k) * 2, "a point coordinate");
+        residual = in.i16(at + 6, "a point residual");
+      }
+      const auto col = static_cast<Eigen::Index>(3 * p);
+      if (residual < 0.0 || std::isnan(residual)) {
+        clip.positions_mm.row(f).segment<3>(col).setConstant(
+            std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
+      for (int k = 0; k < 3; ++k) {
+        if (!std::isfinite(xyz[k]))
+          fail_at(source_name, at + static_cast<std::size_t>(k) * word,
+                  fmt::format("expected a finite coordinate of point '{}' in frame {}",
+                              clip.point_names[p], f + 1));
+        clip.positions_mm(f, col + k) = xyz[k] * coordinate_scale;
+      }
+    }
+  }
+  return clip;
+}
+
+MotionClip read_c3d(const std::filesystem::path& path, const ReadOptions& options,
+                    std::vector<std::string>& warnings) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw IoError(fmt::format("{}: cannot open for reading", path.string()));
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(file)),
+                                  std::istreambuf_iterator<char>());
+  if (file.bad()) throw IoError(fmt::format("{}: read failed", path.string()));
+  return parse_c3d(bytes, path.string(), options, warnings);
+}
+
+}  // namespace duet

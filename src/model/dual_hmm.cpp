@@ -1,0 +1,394 @@
+#include "duet/model/dual_hmm.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+#include "duet/io/error.hpp"
+#include "duet/model/model_file.hpp"
+
+namespace duet {
+
+ResponseFrame parse_response_frame(const std::string& name) {
+  if (name == "room") return ResponseFrame::Room;
+  if (name == "relative") return ResponseFrame::Relative;
+  throw InvalidArgument(fmt::format("unknown frame '{}': expected room or relative", name));
+}
+
+std::string to_string(ResponseFrame frame) {
+  return frame == ResponseFrame::Room ? "room" : "relative";
+}
+
+SceneTransform body_from_room(const MotionClip& a, Eigen::Index frame, const BodyFrameSpec& spec) {
+  const MotionClip one = slice_frames(a, frame, 1);
+  if (spec.root.empty() && spec.left.empty() && spec.right.empty())
+    return normalising_transform(one);
+  return normalising_transform(one, spec.root, spec.left, spec.right);
+}
+
+Eigen::VectorXd transformed_pose(const Eigen::Ref<const Eigen::VectorXd>& pose,
+                                 const SceneTransform& transform) {
+  Eigen::VectorXd out(pose.size());
+  for (Eigen::Index p = 0; p + 2 < pose.size(); p += 3)
+    out.segment<3>(p) = transform.rotation * pose.segment<3>(p) + transform.translation_mm;
+  return out;
+}
+
+void validate(const DualHmmOptions& options) { validate(options.hmm); }
+
+namespace {
+
+void check_parts(const DualHmmParts& p) {
+  const Eigen::Index n = p.initial.size();
+  if (n == 0) throw InvalidArgument("dual HMM: no states");
+  if (p.transition.rows() != n || p.transition.cols() != n)
+    throw DimensionError("dual HMM: transition matrix size (= states)", n, p.transition.rows());
+  if (p.emission_a.states() != n)
+    throw DimensionError("dual HMM: A-Gaussians", n, p.emission_a.states());
+  if (p.emission_b.states() != n)
+    throw DimensionError("dual HMM: B-Gaussians", n, p.emission_b.states());
+  if (p.emission_a.dims() != p.eigenspace_a.dims())
+    throw DimensionError("dual HMM: A-Gaussian dimension (= A's eigenspace dims)",
+                         p.eigenspace_a.dims(), p.emission_a.dims());
+  if (p.emission_b.dims() != p.eigenspace_b.dims())
+    throw DimensionError("dual HMM: B-Gaussian dimension (= B's eigenspace dims)",
+                         p.eigenspace_b.dims(), p.emission_b.dims());
+  const Eigen::Index da = 3 * static_cast<Eigen::Index>(p.point_names_a.size());
+  const Eigen::Index db = 3 * static_cast<Eigen::Index>(p.point_names_b.size());
+  if (p.eigenspace_a.input_dims() != da)
+    throw DimensionError("dual HMM: A's eigenspace input (3 × A's points)", da,
+                         p.eigenspace_a.input_dims());
+  if (p.eigenspace_b.input_dims() != db)
+    throw DimensionError("dual HMM: B's eigenspace input (3 × B's points)", db,
+                         p.eigenspace_b.input_dims());
+  const Eigen::Index frames = p.a_reduced.rows();
+  if (frames == 0) throw InvalidArgument("dual HMM: no training frames");
+  if (p.a_reduced.cols() != p.eigenspace_a.dims())
+    throw DimensionError("dual HMM: reduced A frames' width", p.eigenspace_a.dims(),
+                         p.a_reduced.cols());
+  if (p.b_reduced.rows() != frames || p.b_reduced.cols() != p.eigenspace_b.dims())
+    throw DimensionError("dual HMM: reduced B frames", frames, p.b_reduced.rows());
+  if (p.b_frames.rows() != frames || p.b_frames.cols() != db)
+    throw DimensionError("dual HMM: full B frames", frames, p.b_frames.rows());
+  if (p.next_frame.size() != frames)
+    throw DimensionError("dual HMM: next_frame", frames, p.next_frame.size());
+  for (Eigen::Index t = 0; t < frames; ++t)
+    if (p.next_frame(t) < 0 || p.next_frame(t) >= frames)
+      throw InvalidArgument(
+          fmt::format("dual HMM: next_frame({}) = {} is not a training frame", t, p.next_frame(t)));
+  if (static_cast<Eigen::Index>(p.clusters.size()) != n)
+    throw DimensionError("dual HMM: clusters (one per state)", n,
+                         static_cast<Eigen::Index>(p.clusters.size()));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& c = p.clusters[static_cast<std::size_t>(i)];
+    if (c.empty()) throw InvalidArgument(fmt::format("dual HMM: state {} has an empty cluster", i));
+    for (Eigen::Index f : c)
+      if (f < 0 || f >= frames)
+        throw InvalidArgument(
+            fmt::format("dual HMM: cluster of state {} names frame {} of {}", i, f, frames));
+  }
+  if (p.mean_b_pose.size() != db)
+    throw DimensionError("dual HMM: B's mean pose", db, p.mean_b_pose.size());
+  if (!(p.fps > 0.0)) throw InvalidArgument(fmt::format("dual HMM: fps {} is not positive", p.fps));
+}
+
+void check_pair_names(const std::vector<std::string>& expected, const std::vector<std::string>& got,
+                      const std::string& what) {
+  if (expected.size() != got.size())
+    throw DimensionError(what + ": number of points", static_cast<std::int64_t>(expected.size()),
+                         static_cast<std::int64_t>(got.size()));
+  for (std::size_t i = 0; i < expected.size(); ++i)
+    if (expected[i] != got[i])
+      throw InvalidArgument(fmt::format("{}: point {} is '{}' where the model has '{}'", what, i,
+                                        got[i], expected[i]));
+}
+
+// Frames of a clip in the model's frame: Room keeps them, Relative puts each frame (of A, and
+// the paired B frame) in A's body frame of that frame.
+void to_model_frame(const TrainingPair& pair, const DualHmmOptions& options, Eigen::MatrixXd& a,
+                    Eigen::MatrixXd& b) {
+  a = pair.a.positions_mm;
+  b = pair.b.positions_mm;
+  if (options.frame == ResponseFrame::Room) return;
+  for (Eigen::Index t = 0; t < a.rows(); ++t) {
+    const SceneTransform tr = body_from_room(pair.a, t, options.body_frame);
+    a.row(t) = transformed_pose(pair.a.positions_mm.row(t).transpose(), tr).transpose();
+    b.row(t) = transformed_pose(pair.b.positions_mm.row(t).transpose(), tr).transpose();
+  }
+}
+
+Eigen::MatrixXd gaussians_means(const GaussianEmission& e) {
+  Eigen::MatrixXd m(e.states(), e.dims());
+  for (Eigen::Index i = 0; i < e.states(); ++i) m.row(i) = e.state(i).mean().transpose();
+  return m;
+}
+
+nlohmann::json emission_to_json(const GaussianEmission& e) {
+  nlohmann::json covs = nlohmann::json::array();
+  for (const auto& g : e.gaussians()) covs.push_back(matrix_to_json(g.covariance()));
+  return {{"covariance", e.covariance_type() == CovarianceType::Full ? "full" : "diagonal"},
+          {"means", matrix_to_json(gaussians_means(e))},
+          {"covariances", covs}};
+}
+
+const nlohmann::json& at(const nlohmann::json& j, const std::string& key, const std::string& where,
+                         const std::string& source) {
+  if (!j.is_object() || !j.contains(key))
+    throw ParseError(source, {}, fmt::format("key '{}.{}' in the dual model", where, key));
+  return j.at(key);
+}
+
+GaussianEmission emission_from_json(const nlohmann::json& j, const std::string& where,
+                                    const std::string& source) {
+  const Eigen::MatrixXd means =
+      matrix_from_json(at(j, "means", where, source), where + ".means", source);
+  const auto& covs = at(j, "covariances", where, source);
+  if (!covs.is_array() || static_cast<Eigen::Index>(covs.size()) != means.rows())
+    throw ParseError(source, {}, fmt::format("'{}.covariances': one matrix per state", where));
+  std::vector<Gaussian> gs;
+  for (Eigen::Index i = 0; i < means.rows(); ++i)
+    gs.emplace_back(means.row(i).transpose(),
+                    matrix_from_json(covs[static_cast<std::size_t>(i)],
+                                     fmt::format("{}.covariances[{}]", where, i), source));
+  const std::string type = at(j, "covariance", where, source).get<std::string>();
+  return GaussianEmission(std::move(gs),
+                          type == "full" ? CovarianceType::Full : CovarianceType::Diagonal);
+}
+
+}  // namespace
+
+DualHmm::DualHmm(DualHmmParts parts) : p_(std::move(parts)) { check_parts(p_); }
+
+Eigen::VectorXd DualHmm::log_initial() const { return p_.initial.array().log(); }
+Eigen::MatrixXd DualHmm::log_transition() const { return p_.transition.array().log(); }
+
+void DualHmm::check_input(const MotionClip& a) const {
+  check_pair_names(p_.point_names_a, a.point_names, "input A");
+  if (a.positions_mm.cols() != 3 * a.points())
+    throw DimensionError("input A: columns (3 × points)", 3 * a.points(), a.positions_mm.cols());
+  for (Eigen::Index t = 0; t < a.frames(); ++t)
+    for (Eigen::Index c = 0; c < a.positions_mm.cols(); ++c)
+      if (!std::isfinite(a.positions_mm(t, c)))
+        throw NumericalError(fmt::format(
+            "input A: frame {} point '{}' coordinate {} is not finite (fill gaps first)", t,
+            p_.point_names_a[static_cast<std::size_t>(c / 3)], "xyz"[c % 3]));
+}
+
+Eigen::VectorXd DualHmm::a_in_model_frame(const MotionClip& a, Eigen::Index frame,
+                                          SceneTransform* model_from_room) const {
+  SceneTransform tr;
+  if (p_.frame == ResponseFrame::Relative) tr = body_from_room(a, frame, p_.body_frame);
+  if (model_from_room) *model_from_room = tr;
+  if (p_.frame == ResponseFrame::Room) return a.positions_mm.row(frame).transpose();
+  return transformed_pose(a.positions_mm.row(frame).transpose(), tr);
+}
+
+DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOptions& options,
+                       DualHmmReport* report) {
+  validate(options);
+  if (pairs.empty()) throw InvalidArgument("dual HMM: no training pairs");
+  DualHmmParts p;
+  p.point_names_a = pairs.front().a.point_names;
+  p.point_names_b = pairs.front().b.point_names;
+  p.fps = pairs.front().a.fps;
+  p.frame = options.frame;
+  p.body_frame = options.body_frame;
+  p.pooled_eigenspace = options.pooled_eigenspace;
+
+  std::vector<Eigen::MatrixXd> a_frames, b_frames;
+  Eigen::Index total = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto& pair = pairs[k];
+    const std::string what = fmt::format("training pair {}", k + 1);
+    validate(pair.a, what + " A");
+    validate(pair.b, what + " B");
+    check_pair_names(p.point_names_a, pair.a.point_names, what + " A");
+    check_pair_names(p.point_names_b, pair.b.point_names, what + " B");
+    if (pair.a.frames() != pair.b.frames())
+      throw InvalidArgument(fmt::format("{}: A has {} frames, B {}; a pair must be time-aligned",
+                                        what, pair.a.frames(), pair.b.frames()));
+    if (pair.a.fps != p.fps || pair.b.fps != p.fps)
+      throw InvalidArgument(fmt::format("{}: frame rate {} / {} differs from the first pair's {}",
+                                        what, pair.a.fps, pair.b.fps, p.fps));
+    if (!pair.a.positions_mm.allFinite() || !pair.b.positions_mm.allFinite())
+      throw NumericalError(what + ": has missing (NaN) coordinates; fill gaps first");
+    Eigen::MatrixXd a, b;
+    to_model_frame(pair, options, a, b);
+    total += a.rows();
+    a_frames.push_back(std::move(a));
+    b_frames.push_back(std::move(b));
+  }
+  auto stack = [total](const std::vector<Eigen::MatrixXd>& parts_) {
+    Eigen::MatrixXd m(total, parts_.front().cols());
+    Eigen::Index row = 0;
+    for (const auto& x : parts_) {
+      m.middleRows(row, x.rows()) = x;
+      row += x.rows();
+    }
+    return m;
+  };
+  const Eigen::MatrixXd all_a = stack(a_frames), all_b = stack(b_frames);
+
+  if (options.pooled_eigenspace) {
+    if (all_a.cols() != all_b.cols())
+      throw InvalidArgument(fmt::format(
+          "dual HMM: a pooled eigenspace needs A and B with the same number of points ({} vs {}); "
+          "use separate eigenspaces",
+          all_a.cols() / 3, all_b.cols() / 3));
+    Eigen::MatrixXd pooled(2 * total, all_a.cols());
+    pooled << all_a, all_b;
+    p.eigenspace_a = Eigenspace::fit(pooled, options.eigenspace);
+    p.eigenspace_b = p.eigenspace_a;
+  } else {
+    p.eigenspace_a = Eigenspace::fit(all_a, options.eigenspace);
+    p.eigenspace_b = Eigenspace::fit(all_b, options.eigenspace);
+  }
+  p.a_reduced = p.eigenspace_a.project_frames(all_a);
+  p.b_reduced = p.eigenspace_b.project_frames(all_b);
+  p.b_frames = all_b;
+  p.mean_b_pose = all_b.colwise().mean().transpose();
+
+  std::vector<Eigen::MatrixXd> b_sequences;
+  p.next_frame.resize(total);
+  Eigen::Index row = 0;
+  for (const auto& b : b_frames) {
+    b_sequences.push_back(p.b_reduced.middleRows(row, b.rows()));
+    for (Eigen::Index t = 0; t < b.rows(); ++t)
+      p.next_frame(row + t) = row + std::min<Eigen::Index>(t + 1, b.rows() - 1);
+    row += b.rows();
+  }
+  DualHmmReport local;
+  DualHmmReport& rep = report ? *report : local;
+  const GaussianHmm hmm_b = GaussianHmm::train(b_sequences, options.hmm, &rep.baum_welch);
+  p.initial = hmm_b.initial();
+  p.transition = hmm_b.transition();
+  p.emission_b = hmm_b.emission();
+
+  // γ of every training frame under λ_B (eqs. 6.2.3–6.2.4 weight A's frames by it).
+  const Eigen::Index n = hmm_b.states();
+  Eigen::MatrixXd gamma(total, n);
+  row = 0;
+  for (const auto& seq : b_sequences) {
+    gamma.middleRows(row, seq.rows()) = hmm_b.posteriors(seq).gamma;
+    row += seq.rows();
+  }
+  std::vector<Gaussian> a_states;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(gamma.col(i).sum() > 0.0))
+      throw NumericalError(
+          fmt::format("dual HMM: state {} has no weight in any training frame", i));
+    a_states.push_back(Gaussian::fit(p.a_reduced, gamma.col(i), options.hmm.covariance,
+                                     options.hmm.baum_welch.refit.floor));
+  }
+  p.emission_a = GaussianEmission(std::move(a_states), options.hmm.covariance);
+
+  // Step 4–5 of the thesis's summary: each B frame to its least-Mahalanobis state under λ_B.
+  p.clusters.assign(static_cast<std::size_t>(n), {});
+  for (Eigen::Index t = 0; t < total; ++t) {
+    Eigen::Index best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double d = p.emission_b.state(i).mahalanobis_squared(p.b_reduced.row(t).transpose());
+      if (d < best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    p.clusters[static_cast<std::size_t>(best)].push_back(t);
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    auto& c = p.clusters[static_cast<std::size_t>(i)];
+    if (!c.empty()) continue;
+    Eigen::Index frame = 0;
+    gamma.col(i).maxCoeff(&frame);
+    c.push_back(frame);
+    rep.warnings.push_back(fmt::format(
+        "state {} is nearest (Mahalanobis) to no training frame; its cluster holds its most "
+        "probable frame {}",
+        i, frame));
+  }
+  return DualHmm(std::move(p));
+}
+
+nlohmann::json DualHmm::to_json() const {
+  nlohmann::json clusters = nlohmann::json::array();
+  for (const auto& c : p_.clusters) clusters.push_back(c);
+  std::vector<Eigen::Index> next(p_.next_frame.data(), p_.next_frame.data() + p_.next_frame.size());
+  nlohmann::json j = {
+      {"type", "dual_hmm"},
+      {"point_names_a", p_.point_names_a},
+      {"point_names_b", p_.point_names_b},
+      {"fps", p_.fps},
+      {"frame", to_string(p_.frame)},
+      {"body_frame",
+       {{"root", p_.body_frame.root},
+        {"left", p_.body_frame.left},
+        {"right", p_.body_frame.right}}},
+      {"pooled_eigenspace", p_.pooled_eigenspace},
+      {"eigenspace_a", p_.eigenspace_a.to_json()},
+      {"initial", vector_to_json(p_.initial)},
+      {"transition", matrix_to_json(p_.transition)},
+      {"emission_a", emission_to_json(p_.emission_a)},
+      {"emission_b", emission_to_json(p_.emission_b)},
+      {"a_reduced", matrix_to_json(p_.a_reduced)},
+      {"b_reduced", matrix_to_json(p_.b_reduced)},
+      {"b_frames", matrix_to_json(p_.b_frames)},
+      {"next_frame", next},
+      {"clusters", clusters},
+      {"mean_b_pose", vector_to_json(p_.mean_b_pose)},
+  };
+  if (!p_.pooled_eigenspace) j["eigenspace_b"] = p_.eigenspace_b.to_json();
+  return j;
+}
+
+DualHmm DualHmm::from_json(const nlohmann::json& j, const std::string& source) {
+  const std::string w = "dual";
+  try {
+    DualHmmParts p;
+    p.point_names_a = at(j, "point_names_a", w, source).get<std::vector<std::string>>();
+    p.point_names_b = at(j, "point_names_b", w, source).get<std::vector<std::string>>();
+    p.fps = at(j, "fps", w, source).get<double>();
+    p.frame = parse_response_frame(at(j, "frame", w, source).get<std::string>());
+    const auto& bf = at(j, "body_frame", w, source);
+    p.body_frame = {bf.at("root").get<std::string>(), bf.at("left").get<std::string>(),
+                    bf.at("right").get<std::string>()};
+    p.pooled_eigenspace = at(j, "pooled_eigenspace", w, source).get<bool>();
+    p.eigenspace_a = Eigenspace::from_json(at(j, "eigenspace_a", w, source), source);
+    p.eigenspace_b = p.pooled_eigenspace
+                         ? p.eigenspace_a
+                         : Eigenspace::from_json(at(j, "eigenspace_b", w, source), source);
+    p.initial = vector_from_json(at(j, "initial", w, source), "dual.initial", source);
+    p.transition = matrix_from_json(at(j, "transition", w, source), "dual.transition", source);
+    p.emission_a = emission_from_json(at(j, "emission_a", w, source), "dual.emission_a", source);
+    p.emission_b = emission_from_json(at(j, "emission_b", w, source), "dual.emission_b", source);
+    p.a_reduced = matrix_from_json(at(j, "a_reduced", w, source), "dual.a_reduced", source);
+    p.b_reduced = matrix_from_json(at(j, "b_reduced", w, source), "dual.b_reduced", source);
+    p.b_frames = matrix_from_json(at(j, "b_frames", w, source), "dual.b_frames", source);
+    const auto next = at(j, "next_frame", w, source).get<std::vector<Eigen::Index>>();
+    p.next_frame = Eigen::Map<const Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1>>(
+                       next.data(), static_cast<Eigen::Index>(next.size()))
+                       .cast<int>();
+    p.clusters = at(j, "clusters", w, source).get<std::vector<std::vector<Eigen::Index>>>();
+    p.mean_b_pose = vector_from_json(at(j, "mean_b_pose", w, source), "dual.mean_b_pose", source);
+    return DualHmm(std::move(p));
+  } catch (const nlohmann::json::exception& e) {
+    throw ParseError(source, {}, fmt::format("a well-formed dual model ({})", e.what()));
+  } catch (const DimensionError& e) {
+    throw ParseError(source, {}, fmt::format("a consistent dual model ({})", e.what()));
+  } catch (const InvalidArgument& e) {
+    throw ParseError(source, {}, fmt::format("a consistent dual model ({})", e.what()));
+  }
+}
+
+void DualHmm::save(const std::string& path) const { write_model_file(path, "dual", to_json()); }
+
+DualHmm DualHmm::load(const std::string& path) {
+  const ModelFileContents contents = read_model_file(path);
+  if (contents.kind != "dual")
+    throw ParseError(path, FileLocation{1, std::nullopt},
+                     fmt::format("a model of kind 'dual' (this one is '{}')", contents.kind));
+  return from_json(contents.body, path);
+}
+
+}  // namespace duet

@@ -1,0 +1,387 @@
+#include "duet/model/hmm_kernels.hpp"
+
+#include <fmt/format.h>
+
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+#include "duet/io/error.hpp"
+#include "duet/model/log_space.hpp"
+
+namespace duet {
+namespace {
+
+// Below this a scale factor c_t has lost too many digits to be trusted (and 1/c_t could
+// overflow β̂); the log-space recursion takes over.
+constexpr double kSmallestScale = 1e-280;
+
+void check_shapes(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                  const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                  const Eigen::Ref<const Eigen::MatrixXd>& log_B) {
+  const Eigen::Index n = log_pi.size();
+  if (log_A.rows() != n || log_A.cols() != n) {
+    throw DimensionError("HMM transition matrix size", n, log_A.rows());
+  }
+  if (log_B.cols() != n) throw DimensionError("HMM emission columns (states)", n, log_B.cols());
+}
+
+// Scaled forward recursion (Rabiner 1989 §V.A) in probability space: α̂_t sums to 1 and
+// log P(o_t | o_<t) = log c_t + shift_t. Returns false when a scale factor underflows (the
+// caller then uses the log-space recursion) or a frame is impossible under every state.
+bool scaled_forward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                    const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                    const Eigen::Ref<const Eigen::MatrixXd>& log_B, ForwardBackwardWorkspace& ws) {
+  const Eigen::Index T = log_B.rows();
+  const Eigen::Index n = log_pi.size();
+  ws.shift = log_B.rowwise().maxCoeff();
+  if (!ws.shift.allFinite()) return false;
+  ws.transition = log_A.array().exp();
+  ws.emission = (log_B.colwise() - ws.shift).array().exp().matrix().transpose();
+  ws.alpha.resize(n, T);
+  ws.scale.resize(T);
+  for (Eigen::Index t = 0; t < T; ++t) {
+    if (t == 0) {
+      ws.alpha.col(0) = log_pi.array().exp() * ws.emission.col(0).array();
+    } else {
+      ws.alpha.col(t).noalias() = ws.transition.transpose() * ws.alpha.col(t - 1);
+      ws.alpha.col(t).array() *= ws.emission.col(t).array();
+    }
+    const double c = ws.alpha.col(t).sum();
+    if (!(c > kSmallestScale) || !std::isfinite(c)) return false;
+    ws.scale(t) = c;
+    ws.alpha.col(t) /= c;
+  }
+  return true;
+}
+
+// Scaled backward recursion with the forward pass's scale factors. Overwrites ws.emission
+// column t with v_t = b̃_t ∘ β̂_t / c_t, the vector both β̂_{t−1} = A v_t and Σξ need.
+bool scaled_backward(ForwardBackwardWorkspace& ws) {
+  const Eigen::Index n = ws.alpha.rows();
+  const Eigen::Index T = ws.alpha.cols();
+  ws.beta.resize(n, T);
+  ws.beta.col(T - 1).setOnes();
+  for (Eigen::Index t = T - 1; t >= 1; --t) {
+    ws.emission.col(t).array() *= ws.beta.col(t).array() / ws.scale(t);
+    ws.beta.col(t - 1).noalias() = ws.transition * ws.emission.col(t);
+  }
+  return ws.beta.allFinite();
+}
+
+void step_log_likelihoods(const ForwardBackwardWorkspace& ws, ForwardBackwardResult& result) {
+  result.step_log_likelihood = ws.scale.array().log() + ws.shift.array();
+  result.log_likelihood = result.step_log_likelihood.sum();
+}
+
+Eigen::MatrixXd textbook_log_alpha(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& log_B) {
+  const Eigen::Index T = log_B.rows();
+  const Eigen::Index n = log_pi.size();
+  Eigen::MatrixXd log_alpha(T, n);
+  for (Eigen::Index j = 0; j < n; ++j) log_alpha(0, j) = log_pi(j) + log_B(0, j);
+  for (Eigen::Index t = 1; t < T; ++t) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double sum = kLogZero;
+      for (Eigen::Index i = 0; i < n; ++i) sum = log_add(sum, log_alpha(t - 1, i) + log_A(i, j));
+      log_alpha(t, j) = sum + log_B(t, j);
+    }
+  }
+  return log_alpha;
+}
+
+Eigen::MatrixXd textbook_log_beta(const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& log_B) {
+  const Eigen::Index T = log_B.rows();
+  const Eigen::Index n = log_A.rows();
+  Eigen::MatrixXd log_beta(T, n);
+  log_beta.row(T - 1).setZero();
+  for (Eigen::Index t = T - 2; t >= 0; --t) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double sum = kLogZero;
+      for (Eigen::Index j = 0; j < n; ++j) {
+        sum = log_add(sum, log_A(i, j) + log_B(t + 1, j) + log_beta(t + 1, j));
+      }
+      log_beta(t, i) = sum;
+    }
+  }
+  return log_beta;
+}
+
+double last_row_log_sum(const Eigen::MatrixXd& log_alpha) {
+  double total = kLogZero;
+  for (Eigen::Index j = 0; j < log_alpha.cols(); ++j) {
+    total = log_add(total, log_alpha(log_alpha.rows() - 1, j));
+  }
+  return total;
+}
+
+[[noreturn]] void throw_impossible(const Eigen::Ref<const Eigen::MatrixXd>& log_B) {
+  for (Eigen::Index t = 0; t < log_B.rows(); ++t) {
+    if (log_B.row(t).maxCoeff() == kLogZero) {
+      throw NumericalError(
+          fmt::format("forward-backward: frame {} has probability zero under every state", t));
+    }
+  }
+  throw NumericalError(
+      "forward-backward: the sequence has probability zero under the model (no state path "
+      "allowed by the transitions explains it)");
+}
+
+}  // namespace
+
+void forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                      const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& log_B, bool transition_counts,
+                      ForwardBackwardResult& result, ForwardBackwardWorkspace& ws) {
+  check_shapes(log_pi, log_A, log_B);
+  const Eigen::Index T = log_B.rows();
+  const Eigen::Index n = log_pi.size();
+  if (T == 0) throw NumericalError("forward-backward: the sequence has no frames");
+  if (!scaled_forward(log_pi, log_A, log_B, ws) || !scaled_backward(ws)) {
+    result = textbook::forward_backward(log_pi, log_A, log_B, transition_counts);
+    return;
+  }
+  result.used_log_space = false;
+  step_log_likelihoods(ws, result);
+  result.gamma = (ws.alpha.array() * ws.beta.array()).matrix().transpose();
+  // γ rows sum to 1 in exact arithmetic; renormalising removes the rounding drift.
+  result.gamma.array().colwise() /= result.gamma.rowwise().sum().array();
+  if (transition_counts) {
+    result.transition_counts.resize(n, n);
+    if (T > 1) {
+      // Σ_t ξ_t(i, j) = A(i, j) Σ_t α̂_t(i) v_{t+1}(j): one matrix product over all frames.
+      result.transition_counts.noalias() =
+          ws.alpha.leftCols(T - 1) * ws.emission.rightCols(T - 1).transpose();
+      result.transition_counts.array() *= ws.transition.array();
+    } else {
+      result.transition_counts.setZero();
+    }
+  } else {
+    result.transition_counts.resize(0, 0);
+  }
+}
+
+ForwardBackwardResult forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& log_B,
+                                       bool transition_counts) {
+  ForwardBackwardResult result;
+  ForwardBackwardWorkspace ws;
+  forward_backward(log_pi, log_A, log_B, transition_counts, result, ws);
+  return result;
+}
+
+double log_likelihood(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                      const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& log_B) {
+  check_shapes(log_pi, log_A, log_B);
+  if (log_B.rows() == 0) return 0.0;
+  ForwardBackwardWorkspace ws;
+  if (scaled_forward(log_pi, log_A, log_B, ws)) {
+    return (ws.scale.array().log() + ws.shift.array()).sum();
+  }
+  return last_row_log_sum(textbook_log_alpha(log_pi, log_A, log_B));
+}
+
+Eigen::MatrixXd forward_log_alpha(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& log_B) {
+  check_shapes(log_pi, log_A, log_B);
+  const Eigen::Index T = log_B.rows();
+  ForwardBackwardWorkspace ws;
+  if (T == 0 || !scaled_forward(log_pi, log_A, log_B, ws)) {
+    return textbook_log_alpha(log_pi, log_A, log_B);
+  }
+  // log α_t = log α̂_t + Σ_{s ≤ t} log P(o_s | o_<s).
+  Eigen::MatrixXd log_alpha = ws.alpha.array().log().matrix().transpose();
+  double cumulative = 0.0;
+  for (Eigen::Index t = 0; t < T; ++t) {
+    cumulative += std::log(ws.scale(t)) + ws.shift(t);
+    log_alpha.row(t).array() += cumulative;
+  }
+  return log_alpha;
+}
+
+Eigen::MatrixXd backward_log_beta(const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& log_B) {
+  const Eigen::Index n = log_A.rows();
+  const Eigen::Index T = log_B.rows();
+  // β does not depend on π; a uniform π only serves the scale factors.
+  const Eigen::VectorXd log_pi =
+      Eigen::VectorXd::Constant(n, -std::log(static_cast<double>(std::max<Eigen::Index>(n, 1))));
+  check_shapes(log_pi, log_A, log_B);
+  ForwardBackwardWorkspace ws;
+  if (T == 0 || !scaled_forward(log_pi, log_A, log_B, ws) || !scaled_backward(ws)) {
+    return textbook_log_beta(log_A, log_B);
+  }
+  // log β_t = log β̂_t + Σ_{s > t} log P(o_s | o_<s).
+  Eigen::MatrixXd log_beta = ws.beta.array().log().matrix().transpose();
+  double cumulative = 0.0;
+  for (Eigen::Index t = T - 1; t >= 0; --t) {
+    log_beta.row(t).array() += cumulative;
+    cumulative += std::log(ws.scale(t)) + ws.shift(t);
+  }
+  return log_beta;
+}
+
+void viterbi_step_scores(const Eigen::Ref<const Eigen::VectorXd>& delta_prev,
+                         const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                         const Eigen::Ref<const Eigen::VectorXd>& log_b_t,
+                         Eigen::Ref<Eigen::VectorXd> delta_out) {
+  const Eigen::Index n = delta_prev.size();
+  assert(log_A.rows() == n && log_A.cols() == n && log_b_t.size() == n && delta_out.size() == n);
+  // Column j of log_A is contiguous, so each max is a vectorised reduction.
+  for (Eigen::Index j = 0; j < n; ++j) {
+    delta_out(j) = (log_A.col(j) + delta_prev).maxCoeff() + log_b_t(j);
+  }
+}
+
+Eigen::Index viterbi_backpointer(const Eigen::Ref<const Eigen::VectorXd>& delta_prev,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                                 Eigen::Index state) {
+  Eigen::Index best = 0;
+  double best_score = delta_prev(0) + log_A(0, state);
+  for (Eigen::Index i = 1; i < delta_prev.size(); ++i) {
+    const double score = delta_prev(i) + log_A(i, state);
+    if (score > best_score) {
+      best_score = score;
+      best = i;
+    }
+  }
+  return best;
+}
+
+void viterbi_step(const Eigen::Ref<const Eigen::VectorXd>& delta_prev,
+                  const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                  const Eigen::Ref<const Eigen::VectorXd>& log_b_t,
+                  Eigen::Ref<Eigen::VectorXd> delta_out,
+                  Eigen::Ref<Eigen::VectorXi> backpointer_out) {
+  viterbi_step_scores(delta_prev, log_A, log_b_t, delta_out);
+  for (Eigen::Index j = 0; j < delta_prev.size(); ++j) {
+    backpointer_out(j) = static_cast<int>(viterbi_backpointer(delta_prev, log_A, j));
+  }
+}
+
+namespace {
+Eigen::Index first_max_index(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  Eigen::Index best = 0;
+  for (Eigen::Index i = 1; i < v.size(); ++i) {
+    if (v(i) > v(best)) best = i;
+  }
+  return best;
+}
+}  // namespace
+
+ViterbiPath viterbi(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                    const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                    const Eigen::Ref<const Eigen::MatrixXd>& log_B) {
+  check_shapes(log_pi, log_A, log_B);
+  const Eigen::Index T = log_B.rows();
+  const Eigen::Index n = log_pi.size();
+  ViterbiPath path;
+  path.states = Eigen::VectorXi::Zero(T);
+  if (T == 0) return path;
+  const Eigen::MatrixXd log_b = log_B.transpose();  // column t = frame t, contiguous
+  Eigen::MatrixXd delta(n, T);
+  delta.col(0) = log_pi + log_b.col(0);
+  for (Eigen::Index t = 1; t < T; ++t) {
+    viterbi_step_scores(delta.col(t - 1), log_A, log_b.col(t), delta.col(t));
+  }
+  Eigen::Index state = first_max_index(delta.col(T - 1));
+  path.log_score = delta(state, T - 1);
+  if (path.log_score == kLogZero) return path;
+  path.states(T - 1) = static_cast<int>(state);
+  for (Eigen::Index t = T - 1; t >= 1; --t) {
+    state = viterbi_backpointer(delta.col(t - 1), log_A, state);
+    path.states(t - 1) = static_cast<int>(state);
+  }
+  return path;
+}
+
+namespace textbook {
+
+ForwardBackwardResult forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& log_B,
+                                       bool transition_counts) {
+  check_shapes(log_pi, log_A, log_B);
+  const Eigen::Index T = log_B.rows();
+  const Eigen::Index n = log_pi.size();
+  if (T == 0) throw NumericalError("forward-backward: the sequence has no frames");
+  ForwardBackwardResult result;
+  result.used_log_space = true;
+  const Eigen::MatrixXd log_alpha = textbook_log_alpha(log_pi, log_A, log_B);
+  const Eigen::MatrixXd log_beta = textbook_log_beta(log_A, log_B);
+  result.log_likelihood = last_row_log_sum(log_alpha);
+  if (result.log_likelihood == kLogZero) throw_impossible(log_B);
+  result.step_log_likelihood.resize(T);
+  double previous = 0.0;
+  for (Eigen::Index t = 0; t < T; ++t) {
+    double row = kLogZero;
+    for (Eigen::Index j = 0; j < n; ++j) row = log_add(row, log_alpha(t, j));
+    result.step_log_likelihood(t) = row - previous;
+    previous = row;
+  }
+  result.gamma.resize(T, n);
+  for (Eigen::Index t = 0; t < T; ++t) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      result.gamma(t, j) = std::exp(log_alpha(t, j) + log_beta(t, j) - result.log_likelihood);
+    }
+  }
+  if (transition_counts) {
+    result.transition_counts = Eigen::MatrixXd::Zero(n, n);
+    for (Eigen::Index t = 0; t + 1 < T; ++t) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        for (Eigen::Index j = 0; j < n; ++j) {
+          result.transition_counts(i, j) +=
+              std::exp(log_alpha(t, i) + log_A(i, j) + log_B(t + 1, j) + log_beta(t + 1, j) -
+                       result.log_likelihood);
+        }
+      }
+    }
+  }
+  return result;
+}
+
+ViterbiPath viterbi(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                    const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                    const Eigen::Ref<const Eigen::MatrixXd>& log_B) {
+  check_shapes(log_pi, log_A, log_B);
+  const Eigen::Index T = log_B.rows();
+  const Eigen::Index n = log_pi.size();
+  ViterbiPath path;
+  path.states = Eigen::VectorXi::Zero(T);
+  if (T == 0) return path;
+  Eigen::MatrixXd delta(T, n);
+  Eigen::MatrixXi back(T, n);
+  for (Eigen::Index j = 0; j < n; ++j) delta(0, j) = log_pi(j) + log_B(0, j);
+  for (Eigen::Index t = 1; t < T; ++t) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      Eigen::Index best = 0;
+      double best_score = delta(t - 1, 0) + log_A(0, j);
+      for (Eigen::Index i = 1; i < n; ++i) {
+        const double score = delta(t - 1, i) + log_A(i, j);
+        if (score > best_score) {
+          best_score = score;
+          best = i;
+        }
+      }
+      delta(t, j) = best_score + log_B(t, j);
+      back(t, j) = static_cast<int>(best);
+    }
+  }
+  Eigen::Index state = first_max_index(delta.row(T - 1).transpose());
+  path.log_score = delta(T - 1, state);
+  if (path.log_score == kLogZero) return path;
+  path.states(T - 1) = static_cast<int>(state);
+  for (Eigen::Index t = T - 1; t >= 1; --t) {
+    state = back(t, state);
+    path.states(t - 1) = static_cast<int>(state);
+  }
+  return path;
+}
+
+}  // namespace textbook
+}  // namespace duet

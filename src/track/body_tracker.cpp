@@ -1,0 +1,407 @@
+#include "duet/track/body_tracker.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+
+#include "duet/io/clip_ops.hpp"
+#include "duet/io/error.hpp"
+#include "duet/model/dual_hmm.hpp"
+#include "duet/render/sample_points.hpp"
+
+namespace duet {
+namespace {
+
+constexpr int kStateHeader = 4;  // x, z, height, heading; then the PCA coefficients
+
+double wrap_angle(double angle) {
+  return std::remainder(angle, 2.0 * std::numbers::pi);
+}
+
+Eigen::Matrix3d rotation_about_y(double angle) {
+  return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()).toRotationMatrix();
+}
+
+// Nearest-pixel look-up of a CV_32F map; outside the image counts as 0 (background, no edge).
+inline float lookup(const cv::Mat& map, const cv::Point2f& p) {
+  const int x = static_cast<int>(std::lround(p.x));
+  const int y = static_cast<int>(std::lround(p.y));
+  if (x < 0 || y < 0 || x >= map.cols || y >= map.rows) return 0.0f;
+  return map.at<float>(y, x);
+}
+
+Eigen::VectorXd to_vector(const BodyState& s) {
+  Eigen::VectorXd x(kStateHeader + s.coefficients.size());
+  x << s.x_mm, s.z_mm, s.height_mm, s.heading_rad, s.coefficients;
+  return x;
+}
+
+BodyState to_state(const Particle& p) {
+  BodyState s;
+  s.x_mm = p.x[0];
+  s.z_mm = p.x[1];
+  s.height_mm = p.x[2];
+  s.heading_rad = p.x[3];
+  s.coefficients = p.x.tail(p.x.size() - kStateHeader);
+  s.hmm_state = p.label;
+  return s;
+}
+
+// 20 × P weights of the vertex mapping over the model's points.
+Eigen::MatrixXd vertex_weight_matrix(const VertexMapping& mapping,
+                                     const std::vector<std::string>& points) {
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(kBodyVertexCount, static_cast<Eigen::Index>(points.size()));
+  for (int v = 0; v < kBodyVertexCount; ++v) {
+    for (const auto& [name, weight] : mapping.sources[static_cast<std::size_t>(v)]) {
+      const auto it = std::find(points.begin(), points.end(), name);
+      if (it == points.end()) {
+        throw InvalidArgument(fmt::format("vertex mapping '{}' needs point '{}', which the motion "
+                                          "model lacks",
+                                          mapping.name, name));
+      }
+      w(v, it - points.begin()) += weight;
+    }
+  }
+  return w;
+}
+
+}  // namespace
+
+void BodyTrackerOptions::validate() const {
+  annealing.validate();
+  std::string problems;
+  if (edge_samples_per_segment < 0 || interior_samples_per_segment < 0 ||
+      edge_samples_per_segment + interior_samples_per_segment == 0) {
+    problems += "; sample counts must be ≥ 0 and not both 0";
+  }
+  for (const auto& [name, value] :
+       {std::pair{"edge weight", edge_weight}, std::pair{"region weight", region_weight},
+        std::pair{"prior weight", prior_weight}, std::pair{"ground sigma", sigma_ground_mm},
+        std::pair{"height sigma", sigma_height_mm}, std::pair{"heading sigma", sigma_heading_rad},
+        std::pair{"coefficient sigma", sigma_coefficients}}) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      problems += fmt::format("; {} must be finite and ≥ 0, got {}", name, value);
+    }
+  }
+  if (!(prior_pull >= 0.0 && prior_pull <= 1.0)) {
+    problems += fmt::format("; prior pull must be in [0, 1], got {}", prior_pull);
+  }
+  if (!problems.empty()) throw InvalidArgument("body tracker" + problems);
+}
+
+TrackingObservation make_observation(const cv::Mat& frame, const cv::Mat& silhouette_mask,
+                                     const ObservationOptions& options) {
+  if (silhouette_mask.empty() || silhouette_mask.type() != CV_8U) {
+    throw InvalidArgument("tracking observation: the silhouette must be a non-empty 8-bit mask");
+  }
+  TrackingObservation out;
+  cv::Mat mask_float;
+  silhouette_mask.convertTo(mask_float, CV_32F, 1.0 / 255.0);
+  cv::threshold(mask_float, mask_float, 1.0, 1.0, cv::THRESH_TRUNC);
+  if (options.silhouette_blur_sigma_px > 0.0) {
+    cv::GaussianBlur(mask_float, out.silhouette, cv::Size(), options.silhouette_blur_sigma_px);
+  } else {
+    out.silhouette = mask_float;
+  }
+
+  cv::Mat grey;
+  if (frame.empty()) {
+    grey = mask_float;
+  } else {
+    if (frame.size() != silhouette_mask.size()) {
+      throw DimensionError("tracking observation: frame width", silhouette_mask.cols, frame.cols);
+    }
+    cv::Mat g8;
+    if (frame.channels() == 3) {
+      cv::cvtColor(frame, g8, cv::COLOR_BGR2GRAY);
+    } else {
+      g8 = frame;
+    }
+    g8.convertTo(grey, CV_32F, 1.0 / 255.0);
+  }
+  cv::Mat gx, gy, magnitude;
+  cv::Sobel(grey, gx, CV_32F, 1, 0, 3);
+  cv::Sobel(grey, gy, CV_32F, 0, 1, 3);
+  cv::magnitude(gx, gy, magnitude);
+  // Scale by a high percentile rather than the maximum so one sharp corner does not dim the rest.
+  cv::Mat flat = magnitude.reshape(1, 1).clone();
+  const int k = std::max(0, static_cast<int>(0.99 * (flat.cols - 1)));
+  std::nth_element(flat.ptr<float>(), flat.ptr<float>() + k, flat.ptr<float>() + flat.cols);
+  const float scale = flat.at<float>(0, k);
+  if (scale > 0.0f) magnitude *= 1.0f / scale;
+  cv::threshold(magnitude, magnitude, 1.0, 1.0, cv::THRESH_TRUNC);
+  if (options.edge_blur_sigma_px > 0.0) {
+    cv::GaussianBlur(magnitude, out.edges, cv::Size(), options.edge_blur_sigma_px);
+  } else {
+    out.edges = magnitude;
+  }
+  return out;
+}
+
+// The particle model: the body state's energy on the current observation and the HMM prior.
+class BodyTracker::Model final : public ParticleModel {
+ public:
+  explicit Model(const BodyTracker& tracker) : tracker_(tracker) {
+    const auto& hmm = tracker.model_.hmm;
+    cumulative_transition_ = hmm.transition();
+    for (Eigen::Index i = 0; i < cumulative_transition_.rows(); ++i) {
+      for (Eigen::Index j = 1; j < cumulative_transition_.cols(); ++j) {
+        cumulative_transition_(i, j) += cumulative_transition_(i, j - 1);
+      }
+    }
+  }
+
+  void set_observation(const TrackingObservation* observation) { observation_ = observation; }
+
+  double energy(const Particle& particle) const override {
+    return tracker_.energy_of(to_state(particle), *observation_);
+  }
+
+  void predict(Particle& particle, std::mt19937_64& rng) const override {
+    const BodyTrackerOptions& o = tracker_.options_;
+    if (!o.use_hmm_prior) return;
+    const auto& emission = tracker_.model_.hmm.emission();
+    if (particle.label < 0) {
+      particle.label = most_likely_state(particle.x.tail(particle.x.size() - kStateHeader));
+    }
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    const double u = uniform(rng);
+    const auto row = cumulative_transition_.row(particle.label);
+    Eigen::Index next = 0;
+    while (next + 1 < row.size() && row[next] < u) ++next;
+    particle.label = static_cast<int>(next);
+    auto coefficients = particle.x.tail(particle.x.size() - kStateHeader);
+    coefficients += o.prior_pull * (emission.state(next).mean() - coefficients);
+  }
+
+  void diffuse(Particle& particle, const Eigen::VectorXd& sigma,
+               std::mt19937_64& rng) const override {
+    ParticleModel::diffuse(particle, sigma, rng);
+    particle.x[3] = wrap_angle(particle.x[3]);
+  }
+
+  Particle estimate(const std::vector<Particle>& particles,
+                    const Eigen::VectorXd& weights) const override {
+    Particle mean = ParticleModel::estimate(particles, weights);
+    // Heading is circular: average unit vectors, not angles.
+    double s = 0.0;
+    double c = 0.0;
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      s += weights[static_cast<Eigen::Index>(i)] * std::sin(particles[i].x[3]);
+      c += weights[static_cast<Eigen::Index>(i)] * std::cos(particles[i].x[3]);
+    }
+    mean.x[3] = std::atan2(s, c);
+    return mean;
+  }
+
+  int most_likely_state(const Eigen::Ref<const Eigen::VectorXd>& coefficients) const {
+    const auto& emission = tracker_.model_.hmm.emission();
+    int best = 0;
+    double best_log = -std::numeric_limits<double>::infinity();
+    for (Eigen::Index j = 0; j < emission.states(); ++j) {
+      const double l = emission.state(j).log_density(coefficients) +
+                       std::log(std::max(tracker_.model_.hmm.initial()[j], 1e-300));
+      if (l > best_log) {
+        best_log = l;
+        best = static_cast<int>(j);
+      }
+    }
+    return best;
+  }
+
+ private:
+  const BodyTracker& tracker_;
+  const TrackingObservation* observation_ = nullptr;
+  Eigen::MatrixXd cumulative_transition_;
+};
+
+BodyTracker::BodyTracker(const Camera& camera, MotionModel model, BodyTrackerOptions options)
+    : camera_(camera),
+      model_(std::move(model)),
+      options_(std::move(options)),
+      filter_((options_.validate(), options_.annealing)) {
+  validate(camera_, "tracking camera");
+  if (model_.frame != PoseFrame::Body) {
+    throw InvalidArgument(
+        "the tracker needs a motion model trained in the body frame (duet train hmm --frame "
+        "body); this one is in room coordinates");
+  }
+  const auto mapping = find_vertex_mapping(model_.points);
+  if (!mapping) {
+    throw InvalidArgument("the motion model's points match no body-vertex mapping (CMU BVH, "
+                          "CMU ASF, hhi or the vertex names)");
+  }
+  vertex_weights_ = vertex_weight_matrix(*mapping, model_.points);
+  particle_model_ = std::make_unique<Model>(*this);
+}
+
+BodyTracker::~BodyTracker() = default;
+
+Eigen::VectorXd BodyTracker::world_pose(const BodyState& state) const {
+  if (state.coefficients.size() != model_.eigenspace.dims()) {
+    throw DimensionError("body state coefficients", model_.eigenspace.dims(),
+                         state.coefficients.size());
+  }
+  Eigen::VectorXd pose = model_.eigenspace.reconstruct(state.coefficients);
+  const Eigen::Matrix3d r = rotation_about_y(state.heading_rad);
+  const Eigen::Vector3d t(state.x_mm, state.height_mm, state.z_mm);
+  Eigen::Map<Eigen::Matrix3Xd> points(pose.data(), 3, pose.size() / 3);
+  points = (r * points).colwise() + t;
+  return pose;
+}
+
+BodyVertexMatrix BodyTracker::world_vertices(const BodyState& state) const {
+  const Eigen::VectorXd pose = world_pose(state);
+  const Eigen::Map<const Eigen::Matrix3Xd> points(pose.data(), 3, pose.size() / 3);
+  BodyVertexMatrix vertices = points * vertex_weights_.transpose();
+  for (int v = 0; v < kBodyVertexCount; ++v) {
+    if (vertex_weights_.row(v).cwiseAbs().sum() == 0.0) {
+      vertices.col(v).setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  return vertices;
+}
+
+double BodyTracker::energy(const BodyState& state, const TrackingObservation& observation) const {
+  return energy_of(state, observation);
+}
+
+double BodyTracker::energy_of(const BodyState& state,
+                              const TrackingObservation& observation) const {
+  // Per-thread scratch: energy() runs concurrently on the particles of a layer.
+  thread_local std::vector<TruncatedCone> cones;
+  thread_local SampleWorkspace workspace;
+  body_cones(world_vertices(state), options_.body_size, cones);
+  sample_points(camera_, cones, options_.edge_samples_per_segment,
+                options_.interior_samples_per_segment, workspace);
+  if (workspace.edge.empty() && workspace.interior.empty()) {
+    return std::numeric_limits<double>::infinity();
+  }
+  double edge_term = 0.0;
+  for (const auto& p : workspace.edge) {
+    const double miss = 1.0 - lookup(observation.edges, p);
+    edge_term += miss * miss;
+  }
+  double region_term = 0.0;
+  for (const auto& p : workspace.interior) {
+    const double miss = 1.0 - lookup(observation.silhouette, p);
+    region_term += miss * miss;
+  }
+  if (!workspace.edge.empty()) edge_term /= static_cast<double>(workspace.edge.size());
+  if (!workspace.interior.empty()) region_term /= static_cast<double>(workspace.interior.size());
+  double energy = options_.edge_weight * edge_term + options_.region_weight * region_term;
+  if (options_.use_hmm_prior && options_.prior_weight > 0.0 && state.hmm_state >= 0) {
+    const Gaussian& g = model_.hmm.emission().state(state.hmm_state);
+    energy += options_.prior_weight * 0.5 * g.mahalanobis_squared(state.coefficients);
+  }
+  return energy;
+}
+
+void BodyTracker::initialise(const BodyState& start) {
+  Particle particle{to_vector(start), start.hmm_state};
+  if (particle.label < 0 && options_.use_hmm_prior) {
+    particle.label = particle_model_->most_likely_state(start.coefficients);
+  }
+  Eigen::VectorXd spread = Eigen::VectorXd::Zero(particle.x.size());
+  spread.head<kStateHeader>() << options_.sigma_ground_mm, options_.sigma_ground_mm,
+      options_.sigma_height_mm, options_.sigma_heading_rad;
+  const Eigen::VectorXd& lambda = model_.eigenspace.eigenvalues();
+  for (Eigen::Index i = 0; i < start.coefficients.size(); ++i) {
+    spread[kStateHeader + i] = options_.sigma_coefficients * std::sqrt(std::max(lambda[i], 0.0));
+  }
+  filter_.initialise(particle, spread);
+}
+
+BodyState BodyTracker::state_from_pose(const Eigen::Ref<const Eigen::VectorXd>& world_pose_mm) const {
+  if (world_pose_mm.size() != 3 * static_cast<Eigen::Index>(model_.points.size())) {
+    throw DimensionError("pose for the tracker's points", 3 * static_cast<Eigen::Index>(model_.points.size()),
+                         world_pose_mm.size());
+  }
+  MotionClip one;
+  one.point_names = model_.points;
+  one.fps = model_.fps;
+  one.positions_mm = world_pose_mm.transpose();
+  const SceneTransform body_from_world = body_from_room(one, 0, BodyFrameSpec{});
+  const SceneTransform world_from_body = body_from_world.inverse();
+  BodyState state;
+  state.x_mm = world_from_body.translation_mm.x();
+  state.height_mm = world_from_body.translation_mm.y();
+  state.z_mm = world_from_body.translation_mm.z();
+  state.heading_rad = std::atan2(world_from_body.rotation(0, 2), world_from_body.rotation(0, 0));
+  state.coefficients =
+      model_.eigenspace.project(transformed_pose(world_pose_mm, body_from_world));
+  state.hmm_state = particle_model_->most_likely_state(state.coefficients);
+  return state;
+}
+
+BodyState BodyTracker::state_from_silhouette(const TrackingObservation& observation) const {
+  cv::Mat mask;
+  cv::threshold(observation.silhouette, mask, 0.5, 255, cv::THRESH_BINARY);
+  mask.convertTo(mask, CV_8U);
+  cv::Mat labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids);
+  int best = -1;
+  int best_area = 0;
+  for (int i = 1; i < count; ++i) {
+    if (stats.at<int>(i, cv::CC_STAT_AREA) > best_area) {
+      best_area = stats.at<int>(i, cv::CC_STAT_AREA);
+      best = i;
+    }
+  }
+  if (best < 0) throw NumericalError("cannot start tracking: the first silhouette is empty");
+  const double left = stats.at<int>(best, cv::CC_STAT_LEFT);
+  const double width = stats.at<int>(best, cv::CC_STAT_WIDTH);
+  const double bottom = stats.at<int>(best, cv::CC_STAT_TOP) + stats.at<int>(best, cv::CC_STAT_HEIGHT);
+  const Eigen::Vector3d foot = camera_.pixel_to_plane(Eigen::Vector2d(left + 0.5 * width, bottom));
+
+  // The most probable state's mean pose, turned to each of 8 headings; keep the best fit.
+  const Eigen::Index start_state = [&] {
+    Eigen::Index s = 0;
+    model_.hmm.initial().maxCoeff(&s);
+    return s;
+  }();
+  BodyState best_state;
+  double best_energy = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 8; ++k) {
+    BodyState s;
+    s.x_mm = foot.x();
+    s.z_mm = foot.z();
+    s.heading_rad = wrap_angle(k * std::numbers::pi / 4.0);
+    s.coefficients = model_.hmm.emission().state(start_state).mean();
+    s.hmm_state = static_cast<int>(start_state);
+    const double e = energy_of(s, observation);
+    if (e < best_energy) {
+      best_energy = e;
+      best_state = s;
+    }
+  }
+  return best_state;
+}
+
+TrackedFrame BodyTracker::track(const TrackingObservation& observation) {
+  if (observation.edges.size() != cv::Size(camera_.width, camera_.height) ||
+      observation.silhouette.size() != observation.edges.size()) {
+    throw DimensionError("tracking observation width", camera_.width, observation.edges.cols);
+  }
+  particle_model_->set_observation(&observation);
+  Eigen::VectorXd sigma(kStateHeader + model_.eigenspace.dims());
+  sigma.head<kStateHeader>() << options_.sigma_ground_mm, options_.sigma_ground_mm,
+      options_.sigma_height_mm, options_.sigma_heading_rad;
+  const Eigen::VectorXd& lambda = model_.eigenspace.eigenvalues();
+  for (Eigen::Index i = 0; i < model_.eigenspace.dims(); ++i) {
+    sigma[kStateHeader + i] = options_.sigma_coefficients * std::sqrt(std::max(lambda[i], 0.0));
+  }
+  TrackedFrame frame;
+  const Particle estimate = filter_.step(*particle_model_, sigma, &frame.report);
+  particle_model_->set_observation(nullptr);
+  frame.state = to_state(estimate);
+  frame.pose_mm = world_pose(frame.state);
+  frame.vertices_mm = world_vertices(frame.state);
+  return frame;
+}
+
+}  // namespace duet

@@ -1,0 +1,143 @@
+// End-to-end checks of the foundation commands (issue #2) through the built `duet` binary:
+// help, info, convert, data fetch, and bad input leaving no output behind.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace duet::test {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+std::string duet_command(const std::string& args) {
+  return "'" + duet_binary().string() + "' " + args;
+}
+
+TEST(FoundationCli, HelpListsEverySubcommand) {
+  std::string output;
+  ASSERT_EQ(run_command(duet_command("--help"), &output), 0) << output;
+  for (const char* name : {"info", "convert", "data", "demo"}) {
+    EXPECT_THAT(output, HasSubstr(name));
+  }
+  for (const char* name : {"info", "convert", "data fetch", "demo"}) {
+    std::string sub;
+    EXPECT_EQ(run_command(duet_command(std::string(name) + " --help"), &sub), 0) << name;
+    EXPECT_THAT(sub, HasSubstr("Usage")) << name;
+  }
+}
+
+TEST(FoundationCli, InfoJsonOnCmuBvh) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  std::string output;
+  ASSERT_EQ(run_command(duet_command("info --json '" + (data_dir() / "cmu/18_01.bvh").string() +
+                                     "' 2>/dev/null"),
+                        &output),
+            0)
+      << output;
+  const auto j = nlohmann::json::parse(output);
+  EXPECT_EQ(j["format"], "bvh");
+  EXPECT_EQ(j["frames"], 304);
+  EXPECT_NEAR(j["fps"].get<double>(), 120.0, 0.01);  // Frame Time .0083333 → 120.0005 fps
+  EXPECT_EQ(j["skeleton"]["joints"], 31);
+  EXPECT_EQ(j["skeleton"]["channels"], 96);
+  EXPECT_NEAR(j["skeleton"]["mm_per_unit"].get<double>(), 56.444, 1e-9);
+  // A standing adult: the bounding box is between 1.4 m and 2.2 m tall.
+  const double height = j["bounding_box_mm"]["max"][1].get<double>() -
+                        j["bounding_box_mm"]["min"][1].get<double>();
+  EXPECT_GT(height, 1400.0);
+  EXPECT_LT(height, 2200.0);
+}
+
+TEST(FoundationCli, ConvertBvhToCsvAndCsvRoundTripIsExact) {
+  DUET_REQUIRE_DATA("cmu/19_01.bvh");
+  TempDir dir;
+  const auto csv = dir / "b.csv";
+  const auto csv2 = dir / "b2.csv";
+  std::string output;
+  ASSERT_EQ(run_command(duet_command("convert --unit cmu '" +
+                                     (data_dir() / "cmu/19_01.bvh").string() + "' '" +
+                                     csv.string() + "'"),
+                        &output),
+            0)
+      << output;
+  ASSERT_EQ(run_command(duet_command("convert '" + csv.string() + "' '" + csv2.string() + "'"),
+                        &output),
+            0)
+      << output;
+  EXPECT_EQ(read_text(csv), read_text(csv2));
+  EXPECT_THAT(read_text(csv).substr(0, 40), HasSubstr("frame,time_s,Hips_x,Hips_y,Hips_z"));
+}
+
+TEST(FoundationCli, ConvertDropFirstAndResample) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  TempDir dir;
+  const auto csv = dir / "a30.csv";
+  std::string output;
+  ASSERT_EQ(run_command(duet_command("convert --unit cmu --drop-first 1 --fps 30 '" +
+                                     (data_dir() / "cmu/18_01.bvh").string() + "' '" +
+                                     csv.string() + "'"),
+                        &output),
+            0)
+      << output;
+  ASSERT_EQ(run_command(duet_command("info --json '" + csv.string() + "'"), &output), 0);
+  const auto j = nlohmann::json::parse(output);
+  EXPECT_NEAR(j["fps"].get<double>(), 30.0, 1e-6);
+  // 303 capture frames at 120 fps span 302/120 s; at 30 fps that is floor(302/4) + 1 = 76 frames.
+  EXPECT_EQ(j["frames"], 76);
+}
+
+TEST(FoundationCli, BadInputFailsClearlyAndLeavesNoOutput) {
+  TempDir dir;
+  const auto bad = dir / "broken.bvh";
+  write_text(bad, "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 4 Xposition\n");
+  const auto out = dir / "out.csv";
+  std::string output;
+  const int status =
+      run_command(duet_command("convert '" + bad.string() + "' '" + out.string() + "'"), &output);
+  EXPECT_EQ(status, 3) << output;
+  EXPECT_THAT(output, HasSubstr("broken.bvh"));
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& entry : fs::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().filename(), "broken.bvh") << "left behind: " << entry.path();
+  }
+}
+
+TEST(FoundationCli, DataFetchFromLocalFolderVerifiesChecksums) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  TempDir dir;
+  const auto source = dir / "source";
+  fs::create_directories(source);
+  fs::copy_file(data_dir() / "cmu/18_01.bvh", source / "18_01.bvh");
+  std::string output;
+  ASSERT_EQ(run_command(duet_command("data fetch --json --from '" + source.string() + "' --out '" +
+                                     (dir / "data").string() + "' 18_01"),
+                        &output),
+            0)
+      << output;
+  const auto j = nlohmann::json::parse(output);
+  EXPECT_EQ(j["files"][0]["verified_by"], "duet");
+  EXPECT_TRUE(fs::exists(dir / "data/cmu/18_01.bvh"));
+  EXPECT_THAT(read_text(dir / "data/cmu/SHA256SUMS"), HasSubstr("18_01.bvh"));
+
+  // A corrupted copy is refused and not installed.
+  write_text(source / "19_01.bvh", read_text(source / "18_01.bvh") + "\n");
+  EXPECT_NE(run_command(duet_command("data fetch --from '" + source.string() + "' --out '" +
+                                     (dir / "data").string() + "' 19_01"),
+                        &output),
+            0);
+  EXPECT_THAT(output, HasSubstr("SHA-256"));
+  EXPECT_FALSE(fs::exists(dir / "data/cmu/19_01.bvh"));
+}
+
+TEST(FoundationCli, DataFetchRejectsBadTrialNames) {
+  std::string output;
+  EXPECT_EQ(run_command(duet_command("data fetch --from /nonexistent nonsense"), &output), 2);
+  EXPECT_THAT(output, HasSubstr("nonsense"));
+}
+
+}  // namespace
+}  // namespace duet::test

@@ -1,0 +1,109 @@
+// `duet train hmm`, `duet score` and `duet model show` run as a user would, on the CMU
+// handshake trials (issue #3 acceptance): JSON keys, ≥ 90 % energy, monotone history, scoring
+// another trial, every parameter in `model show --json`, and no output left by a bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace duet {
+namespace {
+
+using test::data_dir;
+using test::duet_binary;
+using test::run_command;
+using test::TempDir;
+
+std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+// stdout only: warnings and the progress bar go to standard error.
+int run_json(const std::string& arguments, nlohmann::json& out) {
+  std::string text;
+  const int status =
+      run_command("(" + quoted(duet_binary()) + " " + arguments + " 2>/dev/null)", &text);
+  if (status == 0) out = nlohmann::json::parse(text);
+  return status;
+}
+
+TEST(TrainHmmCli, TrainsScoresAndShowsTheHandshakeModel) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  DUET_REQUIRE_DATA("cmu/22_14.bvh");
+  TempDir dir;
+  const auto cmu = data_dir() / "cmu";
+  nlohmann::json summary;
+  ASSERT_EQ(run_json("train hmm --input " + quoted(cmu / "18_01.bvh") + " " +
+                         quoted(cmu / "19_01.bvh") + " --states 8 --iterations 30 --seed 3 --out " +
+                         quoted(dir / "m.duet") + " --json",
+                     summary),
+            0);
+  for (const char* key : {"dims", "energy", "states", "iterations", "log_likelihood"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+  EXPECT_GE(summary["energy"].get<double>(), 0.9);
+  EXPECT_EQ(summary["states"].get<int>(), 8);
+  const auto history = summary["log_likelihood"].get<std::vector<double>>();
+  ASSERT_GE(history.size(), 2u);
+  // Baum–Welch is monotone; 1e-9 relative covers rounding of sums over ~600 frames. (A
+  // re-seeding may break it; it is reported in events, and none is expected here.)
+  EXPECT_TRUE(summary["events"].empty()) << summary["events"].dump();
+  for (std::size_t i = 1; i < history.size(); ++i) {
+    EXPECT_GE(history[i], history[i - 1] - 1e-9 * std::abs(history[i - 1])) << i;
+  }
+
+  nlohmann::json scored;
+  ASSERT_EQ(run_json("score --model " + quoted(dir / "m.duet") + " --input " +
+                         quoted(cmu / "22_14.bvh") + " --json",
+                     scored),
+            0);
+  const auto& result = scored["inputs"][0];
+  const long frames = result["frames"].get<long>();
+  EXPECT_GT(frames, 0);
+  EXPECT_EQ(result["viterbi"]["states"].size(), static_cast<std::size_t>(frames));
+  EXPECT_EQ(result["frame_log_likelihood"].size(), static_cast<std::size_t>(frames));
+  EXPECT_TRUE(std::isfinite(result["log_likelihood"].get<double>()));
+
+  nlohmann::json shown;
+  ASSERT_EQ(run_json("model show " + quoted(dir / "m.duet") + " --json", shown), 0);
+  EXPECT_EQ(shown["kind"], "hmm");
+  for (const char* key : {"mean", "basis", "eigenvalues"}) {
+    EXPECT_TRUE(shown["eigenspace"].contains(key)) << key;
+  }
+  for (const char* key : {"initial", "transition", "means", "covariances"}) {
+    EXPECT_TRUE(shown["hmm"].contains(key)) << key;
+  }
+  EXPECT_EQ(shown["eigenspace"]["dims"], summary["dims"]);
+}
+
+TEST(TrainHmmCli, BadInputFailsAndLeavesNoModel) {
+  TempDir dir;
+  test::write_text(dir / "bad.bvh", "HIERARCHY\nROOT\n");
+  std::string output;
+  const int status =
+      run_command(quoted(duet_binary()) + " train hmm --input " + quoted(dir / "bad.bvh") +
+                      " --states 3 --out " + quoted(dir / "m.duet"),
+                  &output);
+  EXPECT_NE(status, 0) << output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "m.duet"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().filename(), "bad.bvh") << "left behind: " << entry.path();
+  }
+}
+
+TEST(TrainHmmCli, BadOptionsAreRefusedTogether) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  TempDir dir;
+  std::string output;
+  const int status = run_command(
+      quoted(duet_binary()) + " train hmm --input " + quoted(data_dir() / "cmu" / "18_01.bvh") +
+          " --states 0 --fps -1 --out " + quoted(dir / "m.duet") + " 2>&1",
+      &output);
+  EXPECT_EQ(status, 2) << output;
+  EXPECT_NE(output.find("--states"), std::string::npos) << output;
+  EXPECT_NE(output.find("--fps"), std::string::npos) << output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "m.duet"));
+}
+
+}  // namespace
+}  // namespace duet

@@ -1,0 +1,100 @@
+// DualHmm training recovers known per-state A and B poses from synthetic pairs; JSON round trip;
+// mismatched pairs give clear errors.
+#include "duet/model/dual_hmm.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "duet/io/error.hpp"
+
+namespace duet {
+namespace {
+
+// Two states in runs of 50 frames. One point per person; B sits at z = 0 or 1000 by state and
+// A at x = 0 or 500, each with N(0, 10²) noise per coordinate.
+std::vector<TrainingPair> synthetic_pairs(std::vector<int>* truth) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> z(0.0, 10.0);
+  std::vector<TrainingPair> pairs(2);
+  for (auto& pair : pairs) {
+    pair.a.point_names = {"p"};
+    pair.b.point_names = {"p"};
+    pair.a.positions_mm.resize(200, 3);
+    pair.b.positions_mm.resize(200, 3);
+    for (int t = 0; t < 200; ++t) {
+      const int s = (t / 50) % 2;
+      truth->push_back(s);
+      pair.a.positions_mm.row(t) << 500.0 * s + z(rng), z(rng), z(rng);
+      pair.b.positions_mm.row(t) << z(rng), z(rng), 1000.0 * s + z(rng);
+    }
+  }
+  return pairs;
+}
+
+DualHmmOptions small_options() {
+  DualHmmOptions o;
+  o.hmm.states = 2;
+  o.eigenspace.dims = 3;
+  return o;
+}
+
+TEST(DualHmm, RecoversPerStatePosesAndClusters) {
+  std::vector<int> truth;
+  const auto pairs = synthetic_pairs(&truth);
+  const DualHmm model = DualHmm::train(pairs, small_options());
+  const auto& p = model.parts();
+  ASSERT_EQ(model.states(), 2);
+  // Which learnt state is the B-at-1000 one.
+  const Eigen::VectorXd top_b = p.eigenspace_b.reconstruct(p.emission_b.state(0).mean());
+  const int high = top_b(2) > 500.0 ? 0 : 1;
+  // Tolerance 5 mm: 200 frames of N(0, 10²) per state give a mean error of ~0.7 mm (σ/√200);
+  // 5 mm also covers γ's soft weights at the few run boundaries.
+  const Eigen::VectorXd a_high = p.eigenspace_a.reconstruct(p.emission_a.state(high).mean());
+  const Eigen::VectorXd a_low = p.eigenspace_a.reconstruct(p.emission_a.state(1 - high).mean());
+  EXPECT_NEAR(a_high(0), 500.0, 5.0);
+  EXPECT_NEAR(a_low(0), 0.0, 5.0);
+  const Eigen::VectorXd b_low = p.eigenspace_b.reconstruct(p.emission_b.state(1 - high).mean());
+  EXPECT_NEAR(b_low(2), 0.0, 5.0);
+  // Clusters: blobs 1000 mm apart with σ = 10 mm are separated exactly.
+  for (int i = 0; i < 2; ++i)
+    for (Eigen::Index f : p.clusters[static_cast<std::size_t>(i)])
+      EXPECT_EQ(truth[static_cast<std::size_t>(f)] == 1, i == high) << "frame " << f;
+  EXPECT_EQ(p.clusters[0].size() + p.clusters[1].size(), 400u);
+  EXPECT_EQ(p.next_frame(199), 199);  // end of the first recording
+  EXPECT_EQ(p.next_frame(200), 201);
+  // B's mean pose: half the frames at z = 1000.
+  EXPECT_NEAR(p.mean_b_pose(2), 500.0, 5.0);
+}
+
+TEST(DualHmm, JsonRoundTripIsExact) {
+  std::vector<int> truth;
+  const DualHmm model = DualHmm::train(synthetic_pairs(&truth), small_options());
+  const DualHmm back = DualHmm::from_json(model.to_json());
+  EXPECT_EQ(back.to_json().dump(), model.to_json().dump());
+  nlohmann::json broken = model.to_json();
+  broken.erase("clusters");
+  EXPECT_THROW(DualHmm::from_json(broken, "m.duet"), ParseError);
+}
+
+TEST(DualHmm, MismatchedPairsGiveClearErrors) {
+  std::vector<int> truth;
+  auto pairs = synthetic_pairs(&truth);
+  pairs[1].b.positions_mm.conservativeResize(150, 3);
+  try {
+    DualHmm::train(pairs, small_options());
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("training pair 2: A has 200 frames, B 150"),
+              std::string::npos);
+  }
+  pairs = synthetic_pairs(&truth);
+  pairs[0].b.point_names = {"p", "q"};
+  pairs[0].b.positions_mm = Eigen::MatrixXd::Zero(200, 6);
+  pairs[1].b = pairs[0].b;
+  EXPECT_THROW(DualHmm::train(pairs, small_options()), InvalidArgument);  // pooled needs same P
+  EXPECT_THROW(DualHmm::train({}, small_options()), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace duet
