@@ -69,7 +69,9 @@ void BM_Horprasert(benchmark::State& state) {
     benchmark::DoNotOptimize(out.data);
   }
   state.SetItemsProcessed(state.iterations());  // items/s = frames/s
-  state.SetLabel(output == Output::mask ? "foreground mask" : output == Output::classes ? "4 classes" : "mask + open/close");
+  state.SetLabel(output == Output::mask      ? "foreground mask"
+                 : output == Output::classes ? "4 classes"
+                                             : "mask + open/close");
 }
 BENCHMARK(BM_Horprasert)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
@@ -78,13 +80,16 @@ BENCHMARK(BM_Horprasert)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 void BM_Mog2(benchmark::State& state) {
   if (!have_frames(state)) return;
   duet::Mog2Background model;
-  model.train(std::vector<cv::Mat>(frames().begin(), frames().begin() + 20), duet::TrainingFrames::with_foreground);
+  model.train(std::vector<cv::Mat>(frames().begin(), frames().begin() + 20),
+              duet::TrainingFrames::with_foreground);
   cv::Mat out;
   std::size_t i = 0;
   for (auto _ : state) {
     const cv::Mat& frame = frames()[i++ % frames().size()];
-    if (state.range(0) == 0) model.foreground_mask(frame, out);
-    else model.silhouette(frame, out);
+    if (state.range(0) == 0)
+      model.foreground_mask(frame, out);
+    else
+      model.silhouette(frame, out);
     benchmark::DoNotOptimize(out.data);
   }
   state.SetItemsProcessed(state.iterations());

@@ -9,7 +9,9 @@ function(duet_set_warnings target)
     target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
       # OpenCV's headers mix enum types in arithmetic; GCC 12 warns about it in C++20.
-      target_compile_options(${target} PRIVATE -Wshadow=local -Wno-deprecated-enum-enum-conversion)
+      # -Wrestrict: GCC 12 false positives inside std::string at -O3 (GCC bug 105329).
+      target_compile_options(${target} PRIVATE -Wshadow=local -Wno-deprecated-enum-enum-conversion
+                                               -Wno-restrict)
     else()
       target_compile_options(${target} PRIVATE -Wshadow-uncaptured-local
                                                -Wno-deprecated-enum-enum-conversion)

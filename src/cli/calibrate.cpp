@@ -29,18 +29,22 @@ void run(const CalibrateArgs& args) {
     columns = std::stoi(m[1].str());
     rows = std::stoi(m[2].str());
   } else {
-    problems.push_back(fmt::format("--board must be COLUMNSxROWS of inner corners, e.g. 9x6 (got '{}')", args.board));
+    problems.push_back(fmt::format(
+        "--board must be COLUMNSxROWS of inner corners, e.g. 9x6 (got '{}')", args.board));
   }
-  if (!(args.square_mm > 0.0)) problems.push_back(fmt::format("--square must be > 0 mm (got {})", args.square_mm));
+  if (!(args.square_mm > 0.0))
+    problems.push_back(fmt::format("--square must be > 0 mm (got {})", args.square_mm));
   if (!problems.empty()) {
     std::string all;
     for (const auto& p : problems) all += "; " + p;
     throw InvalidArgument("calibrate" + all);
   }
   const std::vector<std::filesystem::path> images(args.images.begin(), args.images.end());
-  const CalibrationResult result = calibrate_from_chessboards(images, columns, rows, args.square_mm);
+  const CalibrationResult result =
+      calibrate_from_chessboards(images, columns, rows, args.square_mm);
   write_camera(args.out, result.camera);
-  for (const auto& rejected : result.rejected_images) warn(fmt::format("{}: board not found; image not used", rejected));
+  for (const auto& rejected : result.rejected_images)
+    warn(fmt::format("{}: board not found; image not used", rejected));
   const Camera& c = result.camera;
   if (args.json) {
     print_json({{"out", args.out},
@@ -55,16 +59,21 @@ void run(const CalibrateArgs& args) {
                 {"cy", c.K(1, 2)},
                 {"dist", std::vector<double>(c.dist.data(), c.dist.data() + 5)}});
   } else {
-    fmt::print("{}: {}×{}, fx {:.2f} fy {:.2f} cx {:.2f} cy {:.2f}, RMS reprojection {:.3f} px ({} of {} images used)\n",
-               args.out, c.width, c.height, c.K(0, 0), c.K(1, 1), c.K(0, 2), c.K(1, 2),
-               result.rms_reprojection_px, result.used_images.size(), images.size());
+    fmt::print(
+        "{}: {}×{}, fx {:.2f} fy {:.2f} cx {:.2f} cy {:.2f}, RMS reprojection {:.3f} px ({} of {} "
+        "images used)\n",
+        args.out, c.width, c.height, c.K(0, 0), c.K(1, 1), c.K(0, 2), c.K(1, 2),
+        result.rms_reprojection_px, result.used_images.size(), images.size());
   }
 }
 
 void setup(CLI::App& root) {
   auto args = std::make_shared<CalibrateArgs>();
-  auto* command = root.add_subcommand("calibrate", "Calibrate a camera from chessboard images (Zhang's method)");
-  command->add_option("--images", args->images, "chessboard images of one camera")->required()->expected(1, -1);
+  auto* command = root.add_subcommand("calibrate",
+                                      "Calibrate a camera from chessboard images (Zhang's method)");
+  command->add_option("--images", args->images, "chessboard images of one camera")
+      ->required()
+      ->expected(1, -1);
   command->add_option("--board", args->board, "inner corners, COLUMNSxROWS (default 9x6)");
   command->add_option("--square", args->square_mm, "side of one board square, mm")->required();
   command->add_option("--out", args->out, "camera file (JSON) to write")->required();

@@ -217,7 +217,8 @@ void run(const FetchArgs& args) {
 }
 
 void setup(CLI::App& root) {
-  auto* data = root.get_subcommands([](CLI::App* app) { return app->get_name() == "data"; });
+  const auto data =
+      root.get_subcommands([](CLI::App* app) { return app->get_name() == "data"; });
   CLI::App* parent = data.empty() ? root.add_subcommand("data", "Get and lay out data sets")
                                   : data.front();
   parent->require_subcommand(1);

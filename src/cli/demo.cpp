@@ -33,10 +33,14 @@ void run(const DemoArgs& args) {
       "  5. composite B into the video and write the report into {}/\n\n",
       data_root().string(), args.out);
   fmt::print(
-      "This build has the foundation only (motion-capture I/O, the body model, `duet info`,\n"
-      "`duet convert`, `duet data fetch`). Missing stages, so nothing above runs yet:\n"
-      "  motion model (issue #3), response (issue #4), tracking (issue #5),\n"
-      "  compositing/report (issue #6), splitting (issue #7).\n");
+      "The stages exist as commands, but the demo that chains them (issue #6) is not built yet,\n"
+      "so nothing above runs from here. Run them one by one:\n"
+      "  duet train hmm --input … --frame body --drop-first 1 --states N --out track.duet\n"
+      "  duet train dual --pair A B --drop-first 1 --states N --out dual.duet\n"
+      "  duet synth --motion A --camera cam.json --background vtest.avi --out frames/\n"
+      "  duet track --silhouettes frames/silhouettes --camera cam.json --model track.duet --out a.csv\n"
+      "  duet respond --model dual.duet --input a.csv --decoder windowed --out b.csv\n"
+      "Missing: compositing, the viewer and the report (issue #6), so no video or page is made.\n");
 }
 
 void setup(CLI::App& root) {

@@ -10,6 +10,7 @@
 #include "duet/model/eigenspace.hpp"
 #include "duet/model/gaussian_hmm.hpp"
 #include "duet/model/model_file.hpp"
+#include "duet/model/motion_model.hpp"
 #include "train.hpp"
 
 namespace duet::cli {
@@ -18,29 +19,24 @@ namespace {
 struct ScoreArgs {
   std::string model;
   std::vector<std::string> inputs;
+  long drop_first = 0;
   bool json = false;
   MotionReadFlags read;
 };
 
 void run(const ScoreArgs& a) {
-  const ModelFileContents file = read_model_file(a.model);
-  if (file.kind != "hmm") {
-    throw ParseError(a.model, {}, fmt::format("expected a model of kind hmm, got {}", file.kind));
-  }
-  const auto& body = file.body;
-  if (!body.contains("points") || !body.contains("fps") || !body.contains("eigenspace") ||
-      !body.contains("hmm")) {
-    throw ParseError(a.model, {}, "hmm model lacks \"points\", \"fps\", \"eigenspace\" or \"hmm\"");
-  }
-  const auto names = body.at("points").get<std::vector<std::string>>();
-  const double fps = body.at("fps").get<double>();
-  const Eigenspace space = Eigenspace::from_json(body.at("eigenspace"), a.model);
-  const GaussianHmm hmm = GaussianHmm::from_json(body.at("hmm"), a.model);
+  const MotionModel model = load_motion_model(a.model);
+  const auto& names = model.points;
+  const double fps = model.fps;
+  const Eigenspace& space = model.eigenspace;
+  const GaussianHmm& hmm = model.hmm;
 
   nlohmann::json results = nlohmann::json::array();
   for (const std::string& path : a.inputs) {
-    const MotionClip clip = read_clip_for_model(path, a.read, fps);
-    const Eigen::MatrixXd reduced = space.project_frames(columns_for_points(clip, names, path));
+    MotionClip clip = read_clip_for_model(path, a.read, fps, a.drop_first);
+    clip.positions_mm = columns_for_points(clip, names, path);
+    clip.point_names = names;
+    const Eigen::MatrixXd reduced = space.project_frames(poses_in_frame(clip, model.frame));
     const ForwardBackwardResult forward = hmm.posteriors(reduced);
     const ViterbiPath path_states = hmm.viterbi(reduced);
     const double frames = static_cast<double>(reduced.rows());
@@ -74,6 +70,8 @@ void setup(CLI::App& root) {
   command->add_option("--model", args->model, "model file (duet train hmm)")->required();
   command->add_option("--input", args->inputs, "motion files to score")->required();
   command->add_flag("--json", args->json, "print per-frame values and paths as JSON");
+  command->add_option("--drop-first", args->drop_first,
+                      "drop this many source frames of every input (1 for the CMU BVH T-pose)");
   add_motion_read_flags(command, args->read);
   command->callback([args] { run(*args); });
 }

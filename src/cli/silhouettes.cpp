@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -36,7 +37,8 @@ struct SilhouettesArgs {
 // The video codec for an output name, or 0 for a folder of PNGs.
 int video_fourcc(const std::filesystem::path& out) {
   std::string ext = out.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (ext == ".avi") return cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
   if (ext == ".mp4") return cv::VideoWriter::fourcc('m', 'p', '4', 'v');
   if (ext == ".mkv") return cv::VideoWriter::fourcc('F', 'F', 'V', '1');
@@ -48,11 +50,14 @@ void validate(const SilhouettesArgs& a) {
   if (a.method != "horprasert" && a.method != "mog2") {
     problems.push_back(fmt::format("--method must be horprasert or mog2 (got '{}')", a.method));
   }
-  if (a.median_frames < 3) problems.push_back(fmt::format("--median-frames must be ≥ 3 (got {})", a.median_frames));
+  if (a.median_frames < 3)
+    problems.push_back(fmt::format("--median-frames must be ≥ 3 (got {})", a.median_frames));
   if (!(a.detection_rate > 0.5 && a.detection_rate < 1.0)) {
-    problems.push_back(fmt::format("--detection-rate must be in (0.5, 1) (got {})", a.detection_rate));
+    problems.push_back(
+        fmt::format("--detection-rate must be in (0.5, 1) (got {})", a.detection_rate));
   }
-  if (a.open_radius < 0 || a.close_radius < 0) problems.push_back("--open and --close radii must be ≥ 0");
+  if (a.open_radius < 0 || a.close_radius < 0)
+    problems.push_back("--open and --close radii must be ≥ 0");
   if (a.max_frames < 0) problems.push_back("--max-frames must be ≥ 0");
   if (!problems.empty()) {
     std::string all;
@@ -105,18 +110,21 @@ void run(const SilhouettesArgs& a) {
   const auto start = std::chrono::steady_clock::now();
   while ((a.max_frames == 0 || frames < a.max_frames) && source.read(frame)) {
     model->silhouette(frame, mask);
-    foreground_fraction += static_cast<double>(cv::countNonZero(mask)) / static_cast<double>(mask.total());
+    foreground_fraction +=
+        static_cast<double>(cv::countNonZero(mask)) / static_cast<double>(mask.total());
     if (fourcc != 0) {
       writer.write(mask);
     } else {
       const auto file = out.temporary() / fmt::format("frame_{:06d}.png", frames);
-      if (!cv::imwrite(file.string(), mask)) throw IoError(fmt::format("{}: cannot write", file.string()));
+      if (!cv::imwrite(file.string(), mask))
+        throw IoError(fmt::format("{}: cannot write", file.string()));
     }
     ++frames;
     progress.update(frames);
   }
   progress.finish();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   writer.release();
   // A folder cannot be renamed over a non-empty one: the old output goes only once the new one
   // is complete.
@@ -138,19 +146,26 @@ void run(const SilhouettesArgs& a) {
 
 void setup(CLI::App& root) {
   auto a = std::make_shared<SilhouettesArgs>();
-  auto* command = root.add_subcommand("silhouettes", "Subtract the background of a video: one silhouette mask per frame");
-  command->add_option("--video", a->video, "video file, or folder of images in name order")->required();
+  auto* command = root.add_subcommand(
+      "silhouettes", "Subtract the background of a video: one silhouette mask per frame");
+  command->add_option("--video", a->video, "video file, or folder of images in name order")
+      ->required();
   command->add_option("--background", a->background,
                       "background-only frames (video or folder), or 'median': a robust temporal "
                       "median of the video itself (default)");
   command->add_option("--method", a->method, "horprasert (default) or mog2");
-  command->add_option("--out", a->out, "folder for PNG masks, or a video (.avi, .mp4, .mkv); replaced")->required();
-  command->add_option("--median-frames", a->median_frames, "frames spread over the video for 'median' (default 50)");
-  command->add_option("--detection-rate", a->detection_rate, "Horprasert's target detection rate r (default 0.999)");
+  command
+      ->add_option("--out", a->out, "folder for PNG masks, or a video (.avi, .mp4, .mkv); replaced")
+      ->required();
+  command->add_option("--median-frames", a->median_frames,
+                      "frames spread over the video for 'median' (default 50)");
+  command->add_option("--detection-rate", a->detection_rate,
+                      "Horprasert's target detection rate r (default 0.999)");
   command->add_option("--open", a->open_radius, "opening radius, px (0 = off; default 1)");
   command->add_option("--close", a->close_radius, "closing radius, px (0 = off; default 2)");
   command->add_option("--max-frames", a->max_frames, "stop after this many frames (0 = all)");
-  command->add_flag("--json", a->json, "print frames, fps and the mean foreground fraction as JSON");
+  command->add_flag("--json", a->json,
+                    "print frames, fps and the mean foreground fraction as JSON");
   command->callback([a] { run(*a); });
 }
 

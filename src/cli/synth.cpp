@@ -105,19 +105,6 @@ SceneTransform placement(const MotionClip& vertices, const std::array<double, 3>
   return result;
 }
 
-// Height of the person at frame 0: head top above the lowest foot vertex.
-double estimated_height(const MotionClip& vertices) {
-  const Eigen::Index head = vertices.index_of("head_top");
-  double lowest = std::numeric_limits<double>::infinity();
-  for (const char* name : {"left_toe", "right_toe", "left_ankle", "right_ankle"}) {
-    const Eigen::Index p = vertices.index_of(name);
-    if (p >= 0) lowest = std::min(lowest, vertices.point(0, p).y());
-  }
-  if (head < 0 || !std::isfinite(lowest)) return 1750.0;
-  const double height = vertices.point(0, head).y() - lowest;
-  return std::isfinite(height) && height > 1000.0 && height < 2300.0 ? height : 1750.0;
-}
-
 // Removes a temporary output folder unless released.
 struct FolderGuard {
   fs::path path;
@@ -216,10 +203,9 @@ void run(const SynthArgs& args) {
   }
   if (args.frames > 0 && args.frames < vertices.frames())
     vertices = slice_frames(vertices, 0, args.frames);
-  const BodySize size =
-      !args.body_size.empty()
-          ? read_body_size(args.body_size)
-          : default_body_size(args.height > 0.0 ? args.height : estimated_height(vertices));
+  const BodySize size = !args.body_size.empty()
+                            ? read_body_size(args.body_size)
+                            : default_body_size(args.height > 0.0 ? args.height : 1750.0);
 
   cv::VideoCapture background;
   if (!args.background.empty() && !background.open(args.background))
@@ -348,8 +334,7 @@ void setup(CLI::App& root) {
                       "x,z,heading: normalise the motion (root at the origin facing +Z at frame "
                       "0), then turn it by heading degrees about Y and move it to (x, 0, z) mm");
   command->add_option("--height", args->height,
-                      "body height in mm for the cone radii (default: head top to lowest foot "
-                      "vertex at frame 0)");
+                      "body height in mm that scales the default cone radii (default 1750)");
   command->add_option("--body-size", args->body_size, "body-size file (JSON) for the cone radii");
   command->add_option("--light", args->light,
                       "direction towards the light, world x,y,z (default 0.3,1,-0.5)");

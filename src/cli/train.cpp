@@ -17,8 +17,15 @@ CLI::App* train_command(CLI::App& root) {
 }
 
 MotionClip read_clip_for_model(const std::filesystem::path& path, const MotionReadFlags& flags,
-                               double fps) {
+                               double fps, long drop_first) {
   LoadedMotion loaded = read_motion_reporting(path, flags);
+  if (drop_first > 0) {
+    if (drop_first >= loaded.clip.frames()) {
+      throw InvalidArgument(fmt::format("{}: --drop-first {} leaves no frames of {}", path.string(),
+                                        drop_first, loaded.clip.frames()));
+    }
+    loaded.clip = slice_frames(loaded.clip, drop_first);
+  }
   const GapReport gaps = fill_gaps(loaded.clip);
   if (gaps.filled_samples > 0) {
     warn(fmt::format("{}: filled {} missing point-frames in {} gaps by interpolation",

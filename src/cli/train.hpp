@@ -19,7 +19,7 @@ CLI::App* train_command(CLI::App& root);
 /// Reads a motion file with the flags, fills its gaps by interpolation (warning how many
 /// point-frames were filled, SPEC §2 "Missing data") and resamples it to `fps`.
 MotionClip read_clip_for_model(const std::filesystem::path& path, const MotionReadFlags& flags,
-                               double fps);
+                               double fps, long drop_first = 0);
 
 /// The clip's columns in the order of `point_names` (3 per point). Throws InvalidArgument
 /// naming the file and the first point it lacks.

@@ -10,6 +10,7 @@
 #include "duet/model/eigenspace.hpp"
 #include "duet/model/gaussian_hmm.hpp"
 #include "duet/model/model_file.hpp"
+#include "duet/model/motion_model.hpp"
 #include "train.hpp"
 
 namespace duet::cli {
@@ -27,6 +28,8 @@ struct TrainHmmArgs {
   std::uint64_t seed = 1;
   int threads = 1;
   std::string out;
+  std::string frame = "body";
+  long drop_first = 0;
   bool json = false;
   MotionReadFlags read;
 };
@@ -44,77 +47,72 @@ void validate_args(const TrainHmmArgs& a) {
   }
   if (!(a.tolerance >= 0.0))
     problems.push_back(fmt::format("--tol must be ≥ 0, got {}", a.tolerance));
+  if (a.drop_first < 0) {
+    problems.push_back(fmt::format("--drop-first must be ≥ 0, got {}", a.drop_first));
+  }
   if (a.threads < 0) problems.push_back(fmt::format("--threads must be ≥ 0, got {}", a.threads));
   if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
 }
 
 void run(const TrainHmmArgs& a) {
   validate_args(a);
-  std::vector<std::string> names;
-  std::vector<Eigen::MatrixXd> clips;
+  std::vector<MotionClip> clips;
   Eigen::Index total_frames = 0;
   for (const std::string& path : a.inputs) {
-    const MotionClip clip = read_clip_for_model(path, a.read, a.fps);
-    if (names.empty()) names = clip.point_names;
-    clips.push_back(columns_for_points(clip, names, path));
-    total_frames += clips.back().rows();
-  }
-  Eigen::MatrixXd pooled(total_frames, clips.front().cols());
-  Eigen::Index row = 0;
-  for (const auto& clip : clips) {
-    pooled.middleRows(row, clip.rows()) = clip;
-    row += clip.rows();
+    MotionClip clip = read_clip_for_model(path, a.read, a.fps, a.drop_first);
+    if (!clips.empty()) {
+      // Every clip is laid out like the first, matching points by name.
+      clip.positions_mm = columns_for_points(clip, clips.front().point_names, path);
+      clip.point_names = clips.front().point_names;
+    }
+    total_frames += clip.frames();
+    clips.push_back(std::move(clip));
   }
 
-  EigenspaceOptions space_options;
-  space_options.energy = a.energy;
-  if (a.dims > 0) space_options.dims = a.dims;
-  const Eigenspace space = Eigenspace::fit(pooled, space_options);
-  std::vector<Eigen::MatrixXd> sequences;
-  for (const auto& clip : clips) sequences.push_back(space.project_frames(clip));
-
-  GaussianHmmOptions options;
-  options.states = a.states;
-  options.covariance = a.covariance == "diag" ? CovarianceType::Diagonal : CovarianceType::Full;
-  options.baum_welch.max_iterations = a.iterations;
-  options.baum_welch.tolerance = a.tolerance;
-  options.baum_welch.threads = a.threads;
-  options.baum_welch.seed = a.seed;
+  MotionModelOptions options;
+  options.frame = parse_pose_frame(a.frame);
+  options.eigenspace.energy = a.energy;
+  if (a.dims > 0) options.eigenspace.dims = a.dims;
+  options.hmm.states = a.states;
+  options.hmm.covariance = a.covariance == "diag" ? CovarianceType::Diagonal : CovarianceType::Full;
+  options.hmm.baum_welch.max_iterations = a.iterations;
+  options.hmm.baum_welch.tolerance = a.tolerance;
+  options.hmm.baum_welch.threads = a.threads;
+  options.hmm.baum_welch.seed = a.seed;
   ProgressBar bar("training HMM", a.iterations);
-  options.baum_welch.progress = [&bar](const BaumWelchProgress& p) { bar.update(p.iteration); };
+  options.hmm.baum_welch.progress = [&bar](const BaumWelchProgress& p) { bar.update(p.iteration); };
   BaumWelchReport report;
-  const GaussianHmm hmm = GaussianHmm::train(sequences, options, &report);
+  MotionModel model = train_motion_model(clips, options, &report);
   bar.finish();
 
-  nlohmann::json training = {{"inputs", a.inputs},
-                             {"frames", total_frames},
-                             {"iterations", report.iterations},
-                             {"converged", report.converged},
-                             {"log_likelihood", report.log_likelihood},
-                             {"events", report.events},
-                             {"seed", a.seed}};
-  const nlohmann::json body = {{"points", names},
-                               {"fps", a.fps},
-                               {"eigenspace", space.to_json()},
-                               {"hmm", hmm.to_json()},
-                               {"training", training}};
-  write_model_file(a.out, "hmm", body);
+  model.training = {{"inputs", a.inputs},
+                    {"frames", total_frames},
+                    {"drop_first", a.drop_first},
+                    {"iterations", report.iterations},
+                    {"converged", report.converged},
+                    {"log_likelihood", report.log_likelihood},
+                    {"events", report.events},
+                    {"seed", a.seed}};
+  save_motion_model(a.out, model);
   for (const auto& event : report.events) warn(event);
 
-  nlohmann::json summary = training;
+  const Eigenspace& space = model.eigenspace;
+  nlohmann::json summary = model.training;
   summary["model"] = a.out;
+  summary["frame"] = a.frame;
   summary["input_dims"] = space.input_dims();
   summary["dims"] = space.dims();
   summary["energy"] = space.kept_energy();
-  summary["states"] = hmm.states();
+  summary["states"] = model.hmm.states();
   summary["covariance"] = a.covariance;
   summary["fps"] = a.fps;
   if (a.json) {
     print_json(summary);
     return;
   }
-  fmt::print("{}: HMM of {} states on {} PCA dimensions ({:.1f} % of the energy of {})\n", a.out,
-             hmm.states(), space.dims(), 100.0 * space.kept_energy(), space.input_dims());
+  fmt::print("{}: HMM of {} states on {} PCA dimensions ({:.1f} % of the energy of {}), {} frame\n",
+             a.out, model.hmm.states(), space.dims(), 100.0 * space.kept_energy(),
+             space.input_dims(), a.frame);
   fmt::print("  {} frames from {} inputs at {} fps; {} iterations{}, log-likelihood {:.6g}\n",
              total_frames, a.inputs.size(), a.fps, report.iterations,
              report.converged ? " (converged)" : "", report.log_likelihood.back());
@@ -147,6 +145,14 @@ void setup(CLI::App& root) {
   command->add_option("--threads", args->threads, "threads over sequences (0: all cores)")
       ->capture_default_str();
   command->add_option("--out", args->out, "model file to write")->required();
+  command
+      ->add_option("--frame", args->frame,
+                   "pose frame: body (each frame moved to the person's root, facing +Z — what "
+                   "the tracker needs) or room")
+      ->check(CLI::IsMember({"body", "room"}))
+      ->capture_default_str();
+  command->add_option("--drop-first", args->drop_first,
+                      "drop this many source frames of every input (1 for the CMU BVH T-pose)");
   command->add_flag("--json", args->json, "print a JSON summary");
   add_motion_read_flags(command, args->read);
   command->callback([args] { run(*args); });

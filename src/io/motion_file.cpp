@@ -12,6 +12,8 @@
 #include "duet/io/c3d.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/point_text.hpp"
+#include "duet/io/hhi.hpp"
+#include <regex>
 #include "duet/io/pose_csv.hpp"
 #include "duet/io/trc.hpp"
 
@@ -107,7 +109,13 @@ LoadedMotion read_motion(const std::filesystem::path& path, const ReadOptions& o
   } else if (format == "csv") {
     loaded.clip = read_pose_csv(path, options, warnings);
   } else if (format == "text") {
-    loaded.clip = read_point_text(path, {}, options, warnings);
+    // A file named like the hhi recordings (pair_P_rec_R_user_U.txt) in the default layout gets
+    // hhi's joint names, so models trained through read_motion match hhi::read_user's clips.
+    static const std::regex hhi_name(R"(pair_\d+_rec_\d+_user_\d+\.txt)");
+    const bool hhi_layout = !options.column_spec &&
+                            std::regex_match(path.filename().string(), hhi_name);
+    loaded.clip = hhi_layout ? hhi::read_user(path, options, warnings)
+                             : read_point_text(path, {}, options, warnings);
   } else {
     throw InvalidArgument(fmt::format(
         "unknown motion format '{}' (expected bvh, amc, c3d, trc, csv or text)", options.format));

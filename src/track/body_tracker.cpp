@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -18,9 +19,7 @@ namespace {
 
 constexpr int kStateHeader = 4;  // x, z, height, heading; then the PCA coefficients
 
-double wrap_angle(double angle) {
-  return std::remainder(angle, 2.0 * std::numbers::pi);
-}
+double wrap_angle(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
 
 Eigen::Matrix3d rotation_about_y(double angle) {
   return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()).toRotationMatrix();
@@ -32,6 +31,39 @@ inline float lookup(const cv::Mat& map, const cv::Point2f& p) {
   const int y = static_cast<int>(std::lround(p.y));
   if (x < 0 || y < 0 || x >= map.cols || y >= map.rows) return 0.0f;
   return map.at<float>(y, x);
+}
+
+// Whether a pixel lies in a projected cone's outline: the quadrilateral of its four tangent
+// points or one of its end ellipses (their convex hull is the outline; the quad and the two
+// ellipses cover it up to the slivers of the arcs between tangent points, which the ellipses
+// hold).
+bool inside_projected(const ProjectedCone& c, const Eigen::Vector2d& p) {
+  if (!c.visible) return false;
+  const auto in_ellipse = [&](int end) {
+    const Eigen::Vector2d d = p - c.centre_px[end];
+    const double r = c.radius_px[end];
+    const double across = d.dot(c.across);
+    const double along = d.dot(c.axis_dir);
+    const double r_along = r * c.aspect;
+    if (r <= 0.0) return false;
+    if (r_along < 1e-6) return false;
+    return (along * along) / (r_along * r_along) + (across * across) / (r * r) <= 1.0;
+  };
+  if (c.contained) return in_ellipse(c.outer_end);
+  // Convex quad a+ → b+ → b− → a−: inside when every edge sees the point on the same side.
+  const std::array<Eigen::Vector2d, 4> quad{c.side_plus[0], c.side_plus[1], c.side_minus[1],
+                                            c.side_minus[0]};
+  int positive = 0;
+  int negative = 0;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector2d e = quad[(i + 1) % 4] - quad[i];
+    const Eigen::Vector2d q = p - quad[i];
+    const double cross = e.x() * q.y() - e.y() * q.x();
+    positive += cross > 0.0;
+    negative += cross < 0.0;
+  }
+  if (positive == 0 || negative == 0) return true;
+  return in_ellipse(0) || in_ellipse(1);
 }
 
 Eigen::VectorXd to_vector(const BodyState& s) {
@@ -54,14 +86,16 @@ BodyState to_state(const Particle& p) {
 // 20 × P weights of the vertex mapping over the model's points.
 Eigen::MatrixXd vertex_weight_matrix(const VertexMapping& mapping,
                                      const std::vector<std::string>& points) {
-  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(kBodyVertexCount, static_cast<Eigen::Index>(points.size()));
+  Eigen::MatrixXd w =
+      Eigen::MatrixXd::Zero(kBodyVertexCount, static_cast<Eigen::Index>(points.size()));
   for (int v = 0; v < kBodyVertexCount; ++v) {
     for (const auto& [name, weight] : mapping.sources[static_cast<std::size_t>(v)]) {
       const auto it = std::find(points.begin(), points.end(), name);
       if (it == points.end()) {
-        throw InvalidArgument(fmt::format("vertex mapping '{}' needs point '{}', which the motion "
-                                          "model lacks",
-                                          mapping.name, name));
+        throw InvalidArgument(
+            fmt::format("vertex mapping '{}' needs point '{}', which the motion "
+                        "model lacks",
+                        mapping.name, name));
       }
       w(v, it - points.begin()) += weight;
     }
@@ -80,8 +114,9 @@ void BodyTrackerOptions::validate() const {
   }
   for (const auto& [name, value] :
        {std::pair{"edge weight", edge_weight}, std::pair{"region weight", region_weight},
-        std::pair{"prior weight", prior_weight}, std::pair{"ground sigma", sigma_ground_mm},
-        std::pair{"height sigma", sigma_height_mm}, std::pair{"heading sigma", sigma_heading_rad},
+        std::pair{"prior weight", prior_weight}, std::pair{"coverage weight", coverage_weight},
+        std::pair{"ground sigma", sigma_ground_mm}, std::pair{"height sigma", sigma_height_mm},
+        std::pair{"heading sigma", sigma_heading_rad},
         std::pair{"coefficient sigma", sigma_coefficients}}) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
       problems += fmt::format("; {} must be finite and ≥ 0, got {}", name, value);
@@ -106,6 +141,24 @@ TrackingObservation make_observation(const cv::Mat& frame, const cv::Mat& silhou
     cv::GaussianBlur(mask_float, out.silhouette, cv::Size(), options.silhouette_blur_sigma_px);
   } else {
     out.silhouette = mask_float;
+  }
+
+  if (options.coverage_samples > 0) {
+    // Even stride over the foreground in row-major order: deterministic, and the points spread
+    // over the whole person in proportion to its area.
+    // A 5 × 5 median first: isolated flipped pixels (salt noise) are not the person, and a
+    // coverage term that asked the body to reach them would pull it apart.
+    std::vector<cv::Point> foreground;
+    cv::Mat cleaned;
+    cv::medianBlur(silhouette_mask, cleaned, 5);
+    cv::findNonZero(cleaned, foreground);
+    const std::size_t wanted = static_cast<std::size_t>(options.coverage_samples);
+    const std::size_t count = std::min(wanted, foreground.size());
+    out.foreground_points.reserve(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      const cv::Point& p = foreground[(2 * i + 1) * foreground.size() / (2 * count)];
+      out.foreground_points.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+    }
   }
 
   cv::Mat grey;
@@ -232,10 +285,26 @@ BodyTracker::BodyTracker(const Camera& camera, MotionModel model, BodyTrackerOpt
   }
   const auto mapping = find_vertex_mapping(model_.points);
   if (!mapping) {
-    throw InvalidArgument("the motion model's points match no body-vertex mapping (CMU BVH, "
-                          "CMU ASF, hhi or the vertex names)");
+    throw InvalidArgument(
+        "the motion model's points match no body-vertex mapping (CMU BVH, "
+        "CMU ASF, hhi or the vertex names)");
   }
   vertex_weights_ = vertex_weight_matrix(*mapping, model_.points);
+  // Fold the vertex mapping into the eigenspace: flat vertices = vertex_mean_ + vertex_basis_·y.
+  const Eigen::Index points = static_cast<Eigen::Index>(model_.points.size());
+  const auto fold = [&](const Eigen::Ref<const Eigen::VectorXd>& pose) {
+    const Eigen::Map<const Eigen::Matrix3Xd> p(pose.data(), 3, points);
+    const Eigen::Matrix3Xd v = p * vertex_weights_.transpose();
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), v.size()));
+  };
+  vertex_mean_ = fold(model_.eigenspace.mean());
+  vertex_basis_.resize(3 * kBodyVertexCount, model_.eigenspace.dims());
+  for (Eigen::Index j = 0; j < model_.eigenspace.dims(); ++j) {
+    vertex_basis_.col(j) = fold(model_.eigenspace.basis().col(j));
+  }
+  for (int v = 0; v < kBodyVertexCount; ++v) {
+    vertex_present_[static_cast<std::size_t>(v)] = vertex_weights_.row(v).cwiseAbs().sum() != 0.0;
+  }
   particle_model_ = std::make_unique<Model>(*this);
 }
 
@@ -255,15 +324,29 @@ Eigen::VectorXd BodyTracker::world_pose(const BodyState& state) const {
 }
 
 BodyVertexMatrix BodyTracker::world_vertices(const BodyState& state) const {
-  const Eigen::VectorXd pose = world_pose(state);
-  const Eigen::Map<const Eigen::Matrix3Xd> points(pose.data(), 3, pose.size() / 3);
-  BodyVertexMatrix vertices = points * vertex_weights_.transpose();
+  if (state.coefficients.size() != model_.eigenspace.dims()) {
+    throw DimensionError("body state coefficients", model_.eigenspace.dims(),
+                         state.coefficients.size());
+  }
+  BodyVertexMatrix vertices;
+  vertices_into(state, vertices);
+  return vertices;
+}
+
+void BodyTracker::vertices_into(const BodyState& state, BodyVertexMatrix& vertices) const {
+  // The vertices are linear in the coefficients (vertex = W · (μ + U y) per point), so the
+  // 60 × k map is folded once in the constructor and a particle costs one small product.
+  Eigen::Map<Eigen::Matrix<double, 3 * kBodyVertexCount, 1>> flat(vertices.data());
+  flat.noalias() = vertex_mean_;
+  flat.noalias() += vertex_basis_ * state.coefficients;
+  const Eigen::Matrix3d r = rotation_about_y(state.heading_rad);
+  const Eigen::Vector3d t(state.x_mm, state.height_mm, state.z_mm);
+  vertices = (r * vertices).colwise() + t;
   for (int v = 0; v < kBodyVertexCount; ++v) {
-    if (vertex_weights_.row(v).cwiseAbs().sum() == 0.0) {
+    if (!vertex_present_[static_cast<std::size_t>(v)]) {
       vertices.col(v).setConstant(std::numeric_limits<double>::quiet_NaN());
     }
   }
-  return vertices;
 }
 
 double BodyTracker::energy(const BodyState& state, const TrackingObservation& observation) const {
@@ -275,7 +358,9 @@ double BodyTracker::energy_of(const BodyState& state,
   // Per-thread scratch: energy() runs concurrently on the particles of a layer.
   thread_local std::vector<TruncatedCone> cones;
   thread_local SampleWorkspace workspace;
-  body_cones(world_vertices(state), options_.body_size, cones);
+  BodyVertexMatrix vertices;
+  vertices_into(state, vertices);
+  body_cones(vertices, options_.body_size, cones);
   sample_points(camera_, cones, options_.edge_samples_per_segment,
                 options_.interior_samples_per_segment, workspace);
   if (workspace.edge.empty() && workspace.interior.empty()) {
@@ -294,6 +379,22 @@ double BodyTracker::energy_of(const BodyState& state,
   if (!workspace.edge.empty()) edge_term /= static_cast<double>(workspace.edge.size());
   if (!workspace.interior.empty()) region_term /= static_cast<double>(workspace.interior.size());
   double energy = options_.edge_weight * edge_term + options_.region_weight * region_term;
+  if (options_.coverage_weight > 0.0 && !observation.foreground_points.empty()) {
+    long missed = 0;
+    for (const auto& p : observation.foreground_points) {
+      const Eigen::Vector2d q(p.x, p.y);
+      bool covered = false;
+      for (const auto& c : workspace.projected) {
+        if (inside_projected(c, q)) {
+          covered = true;
+          break;
+        }
+      }
+      missed += !covered;
+    }
+    energy += options_.coverage_weight * static_cast<double>(missed) /
+              static_cast<double>(observation.foreground_points.size());
+  }
   if (options_.use_hmm_prior && options_.prior_weight > 0.0 && state.hmm_state >= 0) {
     const Gaussian& g = model_.hmm.emission().state(state.hmm_state);
     energy += options_.prior_weight * 0.5 * g.mahalanobis_squared(state.coefficients);
@@ -316,10 +417,11 @@ void BodyTracker::initialise(const BodyState& start) {
   filter_.initialise(particle, spread);
 }
 
-BodyState BodyTracker::state_from_pose(const Eigen::Ref<const Eigen::VectorXd>& world_pose_mm) const {
+BodyState BodyTracker::state_from_pose(
+    const Eigen::Ref<const Eigen::VectorXd>& world_pose_mm) const {
   if (world_pose_mm.size() != 3 * static_cast<Eigen::Index>(model_.points.size())) {
-    throw DimensionError("pose for the tracker's points", 3 * static_cast<Eigen::Index>(model_.points.size()),
-                         world_pose_mm.size());
+    throw DimensionError("pose for the tracker's points",
+                         3 * static_cast<Eigen::Index>(model_.points.size()), world_pose_mm.size());
   }
   MotionClip one;
   one.point_names = model_.points;
@@ -332,8 +434,7 @@ BodyState BodyTracker::state_from_pose(const Eigen::Ref<const Eigen::VectorXd>& 
   state.height_mm = world_from_body.translation_mm.y();
   state.z_mm = world_from_body.translation_mm.z();
   state.heading_rad = std::atan2(world_from_body.rotation(0, 2), world_from_body.rotation(0, 0));
-  state.coefficients =
-      model_.eigenspace.project(transformed_pose(world_pose_mm, body_from_world));
+  state.coefficients = model_.eigenspace.project(transformed_pose(world_pose_mm, body_from_world));
   state.hmm_state = particle_model_->most_likely_state(state.coefficients);
   return state;
 }
@@ -355,7 +456,8 @@ BodyState BodyTracker::state_from_silhouette(const TrackingObservation& observat
   if (best < 0) throw NumericalError("cannot start tracking: the first silhouette is empty");
   const double left = stats.at<int>(best, cv::CC_STAT_LEFT);
   const double width = stats.at<int>(best, cv::CC_STAT_WIDTH);
-  const double bottom = stats.at<int>(best, cv::CC_STAT_TOP) + stats.at<int>(best, cv::CC_STAT_HEIGHT);
+  const double bottom =
+      stats.at<int>(best, cv::CC_STAT_TOP) + stats.at<int>(best, cv::CC_STAT_HEIGHT);
   const Eigen::Vector3d foot = camera_.pixel_to_plane(Eigen::Vector2d(left + 0.5 * width, bottom));
 
   // The most probable state's mean pose, turned to each of 8 headings; keep the best fit.

@@ -11,16 +11,17 @@
 namespace duet {
 
 CalibrationResult calibrate_from_chessboards(const std::vector<std::filesystem::path>& images,
-                                             int inner_columns, int inner_rows,
-                                             double square_mm) {
+                                             int inner_columns, int inner_rows, double square_mm) {
   std::vector<std::string> problems;
   if (inner_columns < 2 || inner_rows < 2) {
     problems.push_back(fmt::format("the board needs at least 2×2 inner corners (got {}×{})",
                                    inner_columns, inner_rows));
   }
-  if (!(square_mm > 0.0)) problems.push_back(fmt::format("square size must be > 0 mm (got {})", square_mm));
+  if (!(square_mm > 0.0))
+    problems.push_back(fmt::format("square size must be > 0 mm (got {})", square_mm));
   if (images.size() < 3) {
-    problems.push_back(fmt::format("Zhang's method needs at least 3 views (got {} images)", images.size()));
+    problems.push_back(
+        fmt::format("Zhang's method needs at least 3 views (got {} images)", images.size()));
   }
   if (!problems.empty()) {
     std::string all;
@@ -32,7 +33,8 @@ CalibrationResult calibrate_from_chessboards(const std::vector<std::filesystem::
   std::vector<cv::Point3f> board;
   for (int r = 0; r < inner_rows; ++r) {
     for (int c = 0; c < inner_columns; ++c) {
-      board.emplace_back(static_cast<float>(c * square_mm), static_cast<float>(r * square_mm), 0.0f);
+      board.emplace_back(static_cast<float>(c * square_mm), static_cast<float>(r * square_mm),
+                         0.0f);
     }
   }
   CalibrationResult result;
@@ -42,13 +44,15 @@ CalibrationResult calibrate_from_chessboards(const std::vector<std::filesystem::
   for (const auto& path : images) {
     const cv::Mat grey = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
     if (grey.empty()) {
-      if (!std::filesystem::exists(path)) throw IoError(fmt::format("{}: no such image", path.string()));
+      if (!std::filesystem::exists(path))
+        throw IoError(fmt::format("{}: no such image", path.string()));
       throw ParseError(path.string(), {}, "an image OpenCV can read");
     }
     if (size.empty()) size = grey.size();
     if (grey.size() != size) {
-      throw InvalidArgument(fmt::format("{}: image is {}×{}, the first was {}×{}; all views must be one camera",
-                                        path.string(), grey.cols, grey.rows, size.width, size.height));
+      throw InvalidArgument(
+          fmt::format("{}: image is {}×{}, the first was {}×{}; all views must be one camera",
+                      path.string(), grey.cols, grey.rows, size.width, size.height));
     }
     std::vector<cv::Point2f> corners;
     const bool found = cv::findChessboardCorners(

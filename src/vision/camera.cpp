@@ -49,15 +49,16 @@ std::vector<std::string> camera_problems(const Camera& c) {
     problems.push_back("K must be upper triangular with K(2,2) = 1");
   }
   if (!(c.K(0, 0) > 0.0) || !(c.K(1, 1) > 0.0)) {
-    problems.push_back(fmt::format("K is singular or flipped: focal lengths fx = {}, fy = {} must be > 0",
-                                   c.K(0, 0), c.K(1, 1)));
+    problems.push_back(
+        fmt::format("K is singular or flipped: focal lengths fx = {}, fy = {} must be > 0",
+                    c.K(0, 0), c.K(1, 1)));
   }
   // 1e-6 accepts rotations stored with ~7 significant digits but rejects any real scaling/shear.
   const double orthogonality = (c.R.transpose() * c.R - Eigen::Matrix3d::Identity()).norm();
   if (orthogonality > 1e-6 || c.R.determinant() < 0.0) {
-    problems.push_back(fmt::format(
-        "R is not a rotation (|RᵀR − I| = {:.3g}, det R = {:.6g}; need 0 and +1)", orthogonality,
-        c.R.determinant()));
+    problems.push_back(
+        fmt::format("R is not a rotation (|RᵀR − I| = {:.3g}, det R = {:.6g}; need 0 and +1)",
+                    orthogonality, c.R.determinant()));
   }
   return problems;
 }
@@ -74,10 +75,10 @@ std::vector<double> read_numbers(const nlohmann::json& doc, const std::string& p
                                  std::size_t row_length) {
   if (!doc.contains(key)) throw ParseError(path, {}, fmt::format("missing key '{}'", key));
   const auto& value = doc.at(key);
-  const std::string shape =
-      row_length == count ? fmt::format("{} numbers", count)
-                          : fmt::format("{} numbers (row-major) or {} rows of {}", count,
-                                        count / row_length, row_length);
+  const std::string shape = row_length == count
+                                ? fmt::format("{} numbers", count)
+                                : fmt::format("{} numbers (row-major) or {} rows of {}", count,
+                                              count / row_length, row_length);
   auto fail = [&](const std::string& got) {
     throw ParseError(path, {}, fmt::format("key '{}': expected {}, got {}", key, shape, got));
   };
@@ -145,14 +146,14 @@ Eigen::Vector3d Camera::pixel_to_plane(const Eigen::Vector2d& pixel, double heig
   std::vector<cv::Point2d> in{{u_no_skew, pixel.y()}}, out;
   // OpenCV's default is 5 fixed-point iterations (≈1e-3 px on strong distortion); iterate to
   // convergence so that project(pixel_to_plane(p)) returns p.
-  cv::undistortPoints(in, out, k_cv, dist_cv, cv::noArray(), cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-14));
+  cv::undistortPoints(
+      in, out, k_cv, dist_cv, cv::noArray(), cv::noArray(),
+      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-14));
   const Eigen::Vector3d direction_world = R.transpose() * Eigen::Vector3d(out[0].x, out[0].y, 1.0);
   const Eigen::Vector3d origin = centre_world();
   if (std::abs(direction_world.y()) < 1e-12 * direction_world.norm()) {
-    throw NumericalError(fmt::format(
-        "pixel ({}, {}): its ray is parallel to the plane y = {} mm", pixel.x(), pixel.y(),
-        height_mm));
+    throw NumericalError(fmt::format("pixel ({}, {}): its ray is parallel to the plane y = {} mm",
+                                     pixel.x(), pixel.y(), height_mm));
   }
   const double s = (height_mm - origin.y()) / direction_world.y();
   if (!(s > 0.0)) {

@@ -56,8 +56,8 @@ class Histogram {
   Histogram(double lo, double hi, int bins) : lo_(lo), hi_(hi), counts_(bins, 0) {}
   void add(double x) {
     const double f = (x - lo_) / (hi_ - lo_) * static_cast<double>(counts_.size());
-    const auto bin = static_cast<std::ptrdiff_t>(
-        std::clamp(f, 0.0, static_cast<double>(counts_.size() - 1)));
+    const auto bin =
+        static_cast<std::ptrdiff_t>(std::clamp(f, 0.0, static_cast<double>(counts_.size() - 1)));
     ++counts_[static_cast<std::size_t>(bin)];
     ++total_;
   }
@@ -130,7 +130,8 @@ cv::Mat temporal_median(const std::vector<cv::Mat>& frames) {
   for (int y = 0; y < out.rows; ++y) {
     std::uint8_t* dst = out.ptr<std::uint8_t>(y);
     for (int x = 0; x < values_per_row; ++x) {
-      for (std::size_t j = 0; j < frames.size(); ++j) samples[j] = frames[j].ptr<std::uint8_t>(y)[x];
+      for (std::size_t j = 0; j < frames.size(); ++j)
+        samples[j] = frames[j].ptr<std::uint8_t>(y)[x];
       // The lower median for an even count: a value that occurs, so a static pixel stays exact.
       auto mid = samples.begin() + static_cast<std::ptrdiff_t>((samples.size() - 1) / 2);
       std::nth_element(samples.begin(), mid, samples.end());
@@ -162,17 +163,20 @@ std::unique_ptr<BackgroundSubtractor> make_background_subtractor(const std::stri
       fmt::format("unknown background method '{}' (expected horprasert or mog2)", method));
 }
 
-// --- Horprasert -----------------------------------------------------------------------------------
+// --- Horprasert
+// -----------------------------------------------------------------------------------
 
 HorprasertBackground::HorprasertBackground(HorprasertOptions options) : options_(options) {
   std::vector<std::string> problems;
   if (!(options_.detection_rate > 0.5 && options_.detection_rate < 1.0)) {
-    problems.push_back(fmt::format("detection_rate must be in (0.5, 1) (got {})", options_.detection_rate));
+    problems.push_back(
+        fmt::format("detection_rate must be in (0.5, 1) (got {})", options_.detection_rate));
   }
   if (!(options_.alpha_low >= 0.0 && options_.alpha_low < 1.0)) {
     problems.push_back(fmt::format("alpha_low must be in [0, 1) (got {})", options_.alpha_low));
   }
-  if (!(options_.min_spread > 0.0) || !(options_.min_alpha_rms > 0.0) || !(options_.min_cd_rms > 0.0)) {
+  if (!(options_.min_spread > 0.0) || !(options_.min_alpha_rms > 0.0) ||
+      !(options_.min_cd_rms > 0.0)) {
     problems.push_back("min_spread, min_alpha_rms and min_cd_rms must be > 0");
   }
   if (!(options_.outlier_limit > 0.0)) problems.push_back("outlier_limit must be > 0");
@@ -266,7 +270,8 @@ void HorprasertBackground::train(const std::vector<cv::Mat>& frames, TrainingFra
       for (std::size_t j = 0; j < n; ++j) {
         const double alpha_hat = (alpha[j] - 1.0) / a_rms;
         const double cd_hat = cd[j] / b_rms;
-        if (robust && (std::abs(alpha_hat) > options_.outlier_limit || cd_hat > options_.outlier_limit)) {
+        if (robust &&
+            (std::abs(alpha_hat) > options_.outlier_limit || cd_hat > options_.outlier_limit)) {
           continue;
         }
         alpha_hist.add(alpha_hat);
@@ -285,8 +290,9 @@ void HorprasertBackground::train(const std::vector<cv::Mat>& frames, TrainingFra
     }
   }
   if (cd_hist.total() == 0) {
-    throw NumericalError("Horprasert training: every training sample was an outlier; "
-                         "use more frames or TrainingFrames::background_only");
+    throw NumericalError(
+        "Horprasert training: every training sample was an outlier; "
+        "use more frames or TrainingFrames::background_only");
   }
   const double r = options_.detection_rate;
   thresholds_.cd = cd_hist.quantile(r);
@@ -305,7 +311,8 @@ void HorprasertBackground::train(const std::vector<cv::Mat>& frames, TrainingFra
 template <bool kClasses>
 void HorprasertBackground::run(const cv::Mat& frame, cv::Mat& out) const {
   if (!trained()) throw InvalidArgument("Horprasert background: classify before train");
-  if (frame.type() != CV_8UC3) throw InvalidArgument("Horprasert background: frame is not 8-bit BGR");
+  if (frame.type() != CV_8UC3)
+    throw InvalidArgument("Horprasert background: frame is not 8-bit BGR");
   if (frame.size() != size_) {
     throw DimensionError("Horprasert background: frame width × height",
                          static_cast<std::int64_t>(size_.area()),

@@ -34,9 +34,10 @@ void check_frame(const cv::Mat& frame, const cv::Size& size) {
 Mog2Background::Mog2Background(Mog2Options options)
     : options_(options), impl_(std::make_unique<Impl>()) {
   if (options_.history < 1 || !(options_.var_threshold > 0.0)) {
-    throw InvalidArgument(fmt::format("MOG2 options: history must be ≥ 1 (got {}) and "
-                                      "var_threshold > 0 (got {})",
-                                      options_.history, options_.var_threshold));
+    throw InvalidArgument(
+        fmt::format("MOG2 options: history must be ≥ 1 (got {}) and "
+                    "var_threshold > 0 (got {})",
+                    options_.history, options_.var_threshold));
   }
   impl_->model = cv::createBackgroundSubtractorMOG2(options_.history, options_.var_threshold,
                                                     options_.detect_shadows);

@@ -16,8 +16,8 @@ namespace duet {
 namespace {
 
 bool is_image_name(const std::filesystem::path& p) {
-  static const std::set<std::string> kExtensions{".png", ".jpg", ".jpeg", ".bmp", ".tif",
-                                                 ".tiff", ".ppm", ".pgm", ".pbm", ".webp"};
+  static const std::set<std::string> kExtensions{".png",  ".jpg", ".jpeg", ".bmp", ".tif",
+                                                 ".tiff", ".ppm", ".pgm",  ".pbm", ".webp"};
   std::string ext = p.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -46,8 +46,9 @@ std::vector<std::filesystem::path> list_images(const std::filesystem::path& fold
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     if (entry.is_regular_file() && is_image_name(entry.path())) images.push_back(entry.path());
   }
-  std::sort(images.begin(), images.end(),
-            [](const auto& a, const auto& b) { return a.filename().string() < b.filename().string(); });
+  std::sort(images.begin(), images.end(), [](const auto& a, const auto& b) {
+    return a.filename().string() < b.filename().string();
+  });
   return images;
 }
 
@@ -75,7 +76,8 @@ struct FrameSource::Impl {
 FrameSource::FrameSource(const std::filesystem::path& path) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.path = path;
-  if (!std::filesystem::exists(path)) throw IoError(fmt::format("{}: no such file or folder", path.string()));
+  if (!std::filesystem::exists(path))
+    throw IoError(fmt::format("{}: no such file or folder", path.string()));
   if (std::filesystem::is_directory(path)) {
     s.folder = true;
     s.images = list_images(path);
@@ -89,7 +91,8 @@ FrameSource::FrameSource(const std::filesystem::path& path) : impl_(std::make_un
       throw ParseError(path.string(), {}, "a video OpenCV can decode (could not open it)");
     }
     if (!s.capture.read(s.pending) || s.pending.empty()) {
-      throw ParseError(path.string(), FileLocation{}, "a video OpenCV can decode (no frame could be read)");
+      throw ParseError(path.string(), FileLocation{},
+                       "a video OpenCV can decode (no frame could be read)");
     }
     to_bgr8(s.pending);
     const double n = s.capture.get(cv::CAP_PROP_FRAME_COUNT);
@@ -118,9 +121,8 @@ bool FrameSource::read(cv::Mat& frame) {
     to_bgr8(frame);
   }
   if (frame.size() != s.size) {
-    const std::string where =
-        s.folder ? s.images[static_cast<std::size_t>(s.position)].string()
-                 : fmt::format("{} frame {}", s.path.string(), s.position);
+    const std::string where = s.folder ? s.images[static_cast<std::size_t>(s.position)].string()
+                                       : fmt::format("{} frame {}", s.path.string(), s.position);
     throw DimensionError(fmt::format("{}: width × height (the first frame is {}×{}, this is {}×{})",
                                      where, s.size.width, s.size.height, frame.cols, frame.rows),
                          static_cast<std::int64_t>(s.size.area()),

@@ -33,8 +33,8 @@ TEST(FoundationCli, HelpListsEverySubcommand) {
 TEST(FoundationCli, InfoJsonOnCmuBvh) {
   DUET_REQUIRE_DATA("cmu/18_01.bvh");
   std::string output;
-  ASSERT_EQ(run_command(duet_command("info --json '" + (data_dir() / "cmu/18_01.bvh").string() +
-                                     "' 2>/dev/null"),
+  ASSERT_EQ(run_command(duet_command("info --json --unit cmu '" +
+                                     (data_dir() / "cmu/18_01.bvh").string() + "'"),
                         &output),
             0)
       << output;

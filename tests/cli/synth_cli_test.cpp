@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -13,8 +14,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string duet_command(const std::string& args) {
-  return "'" + duet_binary().string() + "' " + args;
+// Built with += : GCC 12 warns falsely (-Wrestrict) on long chains of string operator+.
+std::string quoted(const fs::path& path) {
+  std::string text = "'";
+  text += path.string();
+  text += "'";
+  return text;
+}
+std::string duet_command(std::initializer_list<std::string> parts) {
+  std::string command = quoted(duet_binary());
+  for (const auto& part : parts) {
+    command += ' ';
+    command += part;
+  }
+  return command;
 }
 
 // A camera 4 m in front of the origin looking back at it (see tests/render/cmu_body_test.cpp).
@@ -29,16 +42,16 @@ TEST(SynthCli, WritesFramesSilhouettesAndTruth) {
   const fs::path out = dir / "synth";
   std::string output;
   // 120 fps source, frames 1–60 resampled to 30 fps → 15 frames; --frames 6 keeps 6.
-  ASSERT_EQ(run_command(duet_command("synth --motion '" + (data_dir() / "cmu/18_01.bvh").string() +
-                                     "' --unit cmu --drop-first 1 --camera '" +
-                                     (dir / "cam.json").string() +
-                                     "' --place 0,0,0 --frames 6 "
-                                     "--noise 0.01 --seed 3 --json --out '" +
-                                     out.string() + "' 2>/dev/null"),
-                        &output),
-            0)
+  ASSERT_EQ(
+      run_command(duet_command({"synth --motion", quoted(data_dir() / "cmu/18_01.bvh"),
+                                "--unit cmu --drop-first 1 --camera", quoted(dir / "cam.json"),
+                                "--place 0,0,0 --frames 6 --noise 0.01 --seed 3 --json", "--out",
+                                quoted(out), "2>/dev/null"}),
+                  &output),
+      0)
       << output;
-  const auto report = nlohmann::json::parse(output);
+  // run_command merges standard error (the progress lines) in front of the JSON.
+  const auto report = nlohmann::json::parse(output.substr(output.find('{')));
   EXPECT_EQ(report["frames"], 6);
   EXPECT_EQ(report["frames_out_of_view"], 0);
   int silhouettes = 0;
@@ -72,11 +85,11 @@ TEST(SynthCli, BadOptionsAreListedAndNothingIsWritten) {
   TempDir dir;
   write_text(dir / "cam.json", kCamera);
   std::string output;
-  EXPECT_EQ(run_command(
-                duet_command("synth --motion nowhere.bvh --camera '" + (dir / "cam.json").string() +
-                             "' --noise 2 --fps -1 --out '" + (dir / "o").string() + "'"),
-                &output),
-            2);
+  EXPECT_EQ(
+      run_command(duet_command({"synth --motion nowhere.bvh --camera", quoted(dir / "cam.json"),
+                                "--noise 2 --fps -1 --out", quoted(dir / "o"), "2>&1"}),
+                  &output),
+      2);
   EXPECT_THAT(output, ::testing::HasSubstr("--noise"));
   EXPECT_THAT(output, ::testing::HasSubstr("--fps"));
   EXPECT_FALSE(fs::exists(dir / "o"));

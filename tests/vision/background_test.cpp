@@ -17,7 +17,8 @@ constexpr double kNoiseSigma = 3.0;
 // A scene of 8×8-pixel blocks drawn from a palette none of whose chromaticities is near the
 // object's magenta, so "differently coloured object" is true everywhere.
 cv::Mat background_scene() {
-  const cv::Vec3b palette[] = {{60, 120, 180}, {180, 160, 90}, {90, 200, 120}, {150, 150, 150}, {200, 110, 60}};
+  const cv::Vec3b palette[] = {
+      {60, 120, 180}, {180, 160, 90}, {90, 200, 120}, {150, 150, 150}, {200, 110, 60}};
   cv::RNG rng(17);
   cv::Mat small(kHeight / 8, kWidth / 8, CV_8UC3);
   for (int y = 0; y < small.rows; ++y)
@@ -136,7 +137,8 @@ TEST(Horprasert, TrainsRobustlyOnFramesWithPeople) {
   std::vector<cv::Mat> busy;
   for (int i = 0; i < 41; ++i) {
     cv::Mat clean = s.background.clone();
-    clean(cv::Rect((i * 7) % (kWidth - 20), (i * 11) % (kHeight - 30), 20, 30)).setTo(cv::Scalar(200, 30, 200));
+    clean(cv::Rect((i * 7) % (kWidth - 20), (i * 11) % (kHeight - 30), 20, 30))
+        .setTo(cv::Scalar(200, 30, 200));
     busy.push_back(noisy(clean, rng));
   }
   const cv::Mat median = temporal_median(busy);
@@ -156,10 +158,13 @@ TEST(Horprasert, TrainsRobustlyOnFramesWithPeople) {
 
 TEST(Horprasert, BadInputsAreClearErrors) {
   HorprasertBackground model;
-  EXPECT_THROW(model.classify(cv::Mat(10, 10, CV_8UC3, cv::Scalar(1, 2, 3))), InvalidArgument);  // untrained
+  EXPECT_THROW(model.classify(cv::Mat(10, 10, CV_8UC3, cv::Scalar(1, 2, 3))),
+               InvalidArgument);  // untrained
   EXPECT_THROW(model.train({}, TrainingFrames::background_only), InvalidArgument);
-  EXPECT_THROW(model.train({cv::Mat(10, 10, CV_8UC1)}, TrainingFrames::background_only), InvalidArgument);
-  EXPECT_THROW(model.train({cv::Mat(10, 10, CV_8UC3), cv::Mat(10, 12, CV_8UC3)}, TrainingFrames::background_only),
+  EXPECT_THROW(model.train({cv::Mat(10, 10, CV_8UC1)}, TrainingFrames::background_only),
+               InvalidArgument);
+  EXPECT_THROW(model.train({cv::Mat(10, 10, CV_8UC3), cv::Mat(10, 12, CV_8UC3)},
+                           TrainingFrames::background_only),
                DimensionError);
   model.train({cv::Mat(10, 10, CV_8UC3, cv::Scalar(50, 60, 70))}, TrainingFrames::background_only);
   EXPECT_THROW(model.classify(cv::Mat(11, 10, CV_8UC3)), DimensionError);
@@ -196,7 +201,8 @@ TEST(Mog2, WrapperFindsTheObjectAndLabelsTheShadow) {
 TEST(Mog2, BadInputsAreClearErrors) {
   Mog2Background model;
   EXPECT_THROW(model.train({}, TrainingFrames::background_only), InvalidArgument);
-  EXPECT_THROW(model.train({cv::Mat(10, 10, CV_8UC1)}, TrainingFrames::background_only), InvalidArgument);
+  EXPECT_THROW(model.train({cv::Mat(10, 10, CV_8UC1)}, TrainingFrames::background_only),
+               InvalidArgument);
   Mog2Options bad;
   bad.history = 0;
   EXPECT_THROW(Mog2Background{bad}, InvalidArgument);

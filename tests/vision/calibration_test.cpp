@@ -10,8 +10,10 @@ namespace {
 
 std::vector<std::filesystem::path> left_images() {
   std::vector<std::filesystem::path> images;
-  for (const char* n : {"01", "02", "03", "04", "05", "06", "07", "08", "09", "11", "12", "13", "14"}) {
-    images.push_back(test::data_dir() / "calib/opencv_chessboards" / (std::string("left") + n + ".jpg"));
+  for (const char* n :
+       {"01", "02", "03", "04", "05", "06", "07", "08", "09", "11", "12", "13", "14"}) {
+    images.push_back(test::data_dir() / "calib/opencv_chessboards" /
+                     (std::string("left") + n + ".jpg"));
   }
   return images;
 }
@@ -53,8 +55,10 @@ TEST(Calibration, RejectsBadOptionsAllAtOnce) {
 TEST(Calibration, UnreadableImagesAreClearErrors) {
   test::TempDir dir;
   test::write_text(dir / "a.png", "not an image");
-  EXPECT_THROW(calibrate_from_chessboards({dir / "a.png", dir / "a.png", dir / "a.png"}, 9, 6, 25), ParseError);
-  EXPECT_THROW(calibrate_from_chessboards({dir / "x.png", dir / "y.png", dir / "z.png"}, 9, 6, 25), IoError);
+  EXPECT_THROW(calibrate_from_chessboards({dir / "a.png", dir / "a.png", dir / "a.png"}, 9, 6, 25),
+               ParseError);
+  EXPECT_THROW(calibrate_from_chessboards({dir / "x.png", dir / "y.png", dir / "z.png"}, 9, 6, 25),
+               IoError);
 }
 
 }  // namespace

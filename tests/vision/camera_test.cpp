@@ -136,7 +136,8 @@ TEST(CameraPixelToPlane, HandComputedRayAndFailures) {
   Camera c = simple_camera();
   c.R << 1, 0, 0, 0, -1, 0, 0, 0, 1;
   c.t = Eigen::Vector3d(0, 2000, 0);
-  // Pixel row 240 + 700·0.5: ray (0, 0.5, 1) in camera = (0, −0.5, 1) in world, hits y = 0 at z = 4 m.
+  // Pixel row 240 + 700·0.5: ray (0, 0.5, 1) in camera = (0, −0.5, 1) in world, hits y = 0 at z = 4
+  // m.
   const Eigen::Vector3d ground = c.pixel_to_plane(Eigen::Vector2d(320, 590));
   EXPECT_NEAR(ground.x(), 0.0, 1e-9);
   EXPECT_NEAR(ground.y(), 0.0, 1e-9);
@@ -199,38 +200,52 @@ TEST_P(BadCameraFile, IsAParseErrorNamingFileAndProblem) {
   }
 }
 
-const std::string kGoodRest = R"("dist": [0, 0, 0, 0, 0], "R": [1, 0, 0, 0, 1, 0, 0, 0, 1], "t": [0, 0, 0]})";
+const std::string kGoodRest =
+    R"("dist": [0, 0, 0, 0, 0], "R": [1, 0, 0, 0, 1, 0, 0, 0, 1], "t": [0, 0, 0]})";
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadCameraFile,
     ::testing::Values(
-        BadCameraCase{"missing_K", R"({"width": 640, "height": 480, )" + kGoodRest, {"missing key 'K'"}},
-        BadCameraCase{"K_of_8", R"({"width": 640, "height": 480, "K": [1,0,0,0,1,0,0,0], )" + kGoodRest,
+        BadCameraCase{
+            "missing_K", R"({"width": 640, "height": 480, )" + kGoodRest, {"missing key 'K'"}},
+        BadCameraCase{"K_of_8",
+                      R"({"width": 640, "height": 480, "K": [1,0,0,0,1,0,0,0], )" + kGoodRest,
                       {"key 'K'", "9 numbers", "got 8 values"}},
-        BadCameraCase{"K_rows_of_2", R"({"width": 640, "height": 480, "K": [[1,0],[0,1],[0,0]], )" + kGoodRest,
+        BadCameraCase{"K_rows_of_2",
+                      R"({"width": 640, "height": 480, "K": [[1,0],[0,1],[0,0]], )" + kGoodRest,
                       {"key 'K'", "3 rows of 3"}},
-        BadCameraCase{"t_NaN_as_null",
-                      R"({"width": 640, "height": 480, "K": [800,0,320,0,800,240,0,0,1], "dist": [0,0,0,0,0],
+        BadCameraCase{
+            "t_NaN_as_null",
+            R"({"width": 640, "height": 480, "K": [800,0,320,0,800,240,0,0,1], "dist": [0,0,0,0,0],
                           "R": [1,0,0,0,1,0,0,0,1], "t": [0, null, 0]})",
-                      {"key 't'", "NaN"}},
-        BadCameraCase{"t_string",
-                      R"({"width": 640, "height": 480, "K": [800,0,320,0,800,240,0,0,1], "dist": [0,0,0,0,0],
+            {"key 't'", "NaN"}},
+        BadCameraCase{
+            "t_string",
+            R"({"width": 640, "height": 480, "K": [800,0,320,0,800,240,0,0,1], "dist": [0,0,0,0,0],
                           "R": [1,0,0,0,1,0,0,0,1], "t": [0, "x", 0]})",
-                      {"key 't'", "string"}},
-        BadCameraCase{"singular_K", R"({"width": 640, "height": 480, "K": [0,0,320,0,800,240,0,0,1], )" + kGoodRest,
-                      {"K is singular"}},
-        BadCameraCase{"scaled_R",
-                      R"({"width": 640, "height": 480, "K": [800,0,320,0,800,240,0,0,1], "dist": [0,0,0,0,0],
+            {"key 't'", "string"}},
+        BadCameraCase{
+            "singular_K",
+            R"({"width": 640, "height": 480, "K": [0,0,320,0,800,240,0,0,1], )" + kGoodRest,
+            {"K is singular"}},
+        BadCameraCase{
+            "scaled_R",
+            R"({"width": 640, "height": 480, "K": [800,0,320,0,800,240,0,0,1], "dist": [0,0,0,0,0],
                           "R": [2,0,0,0,2,0,0,0,2], "t": [0,0,0]})",
-                      {"R is not a rotation"}},
-        BadCameraCase{"reflection_R",
-                      R"({"width": 640, "height": 480, "K": [800,0,320,0,800,240,0,0,1], "dist": [0,0,0,0,0],
+            {"R is not a rotation"}},
+        BadCameraCase{
+            "reflection_R",
+            R"({"width": 640, "height": 480, "K": [800,0,320,0,800,240,0,0,1], "dist": [0,0,0,0,0],
                           "R": [-1,0,0,0,1,0,0,0,1], "t": [0,0,0]})",
-                      {"R is not a rotation", "det R = -1"}},
-        BadCameraCase{"zero_width", R"({"width": 0, "height": 480, "K": [800,0,320,0,800,240,0,0,1], )" + kGoodRest,
-                      {"width must be > 0"}},
-        BadCameraCase{"width_not_integer", R"({"width": "640", "height": 480, "K": [800,0,320,0,800,240,0,0,1], )" + kGoodRest,
-                      {"key 'width'"}},
+            {"R is not a rotation", "det R = -1"}},
+        BadCameraCase{
+            "zero_width",
+            R"({"width": 0, "height": 480, "K": [800,0,320,0,800,240,0,0,1], )" + kGoodRest,
+            {"width must be > 0"}},
+        BadCameraCase{
+            "width_not_integer",
+            R"({"width": "640", "height": 480, "K": [800,0,320,0,800,240,0,0,1], )" + kGoodRest,
+            {"key 'width'"}},
         BadCameraCase{"not_json", "{\"width\": 640,\n  oops", {"JSON", "byte offset"}}),
     [](const auto& test_case) { return test_case.param.name; });
 
@@ -245,8 +260,8 @@ TEST(CameraValidate, ListsEveryProblem) {
     FAIL() << "no error";
   } catch (const InvalidArgument& e) {
     const std::string m = e.what();
-    for (const char* part : {"test camera", "width must be > 0", "height must be > 0", "K is singular",
-                             "R is not a rotation"}) {
+    for (const char* part : {"test camera", "width must be > 0", "height must be > 0",
+                             "K is singular", "R is not a rotation"}) {
       EXPECT_NE(m.find(part), std::string::npos) << m << " lacks " << part;
     }
   }

@@ -21,13 +21,14 @@ Eigen::Vector2d tsai_pixel(const TsaiCalibration& t, const Eigen::Vector3d& pets
                sg = std::sin(t.rz), cg = std::cos(t.rz);
   Eigen::Matrix3d r;
   r << cb * cg, cg * sa * sb - ca * sg, sa * sg + ca * cg * sb,  //
-      cb * sg, sa * sb * sg + ca * cg, ca * sb * sg - cg * sa,    //
+      cb * sg, sa * sb * sg + ca * cg, ca * sb * sg - cg * sa,   //
       -sb, cb * sa, ca * cb;
   const Eigen::Vector3d c = r * pets_world + Eigen::Vector3d(t.tx_mm, t.ty_mm, t.tz_mm);
   const double xu = t.focal_mm * c.x() / c.z(), yu = t.focal_mm * c.y() / c.z();
   const double ru = std::hypot(xu, yu);
   double rd = ru;
-  for (int i = 0; i < 50; ++i) rd -= (rd * (1 + t.kappa1_per_mm2 * rd * rd) - ru) / (1 + 3 * t.kappa1_per_mm2 * rd * rd);
+  for (int i = 0; i < 50; ++i)
+    rd -= (rd * (1 + t.kappa1_per_mm2 * rd * rd) - ru) / (1 + 3 * t.kappa1_per_mm2 * rd * rd);
   const double scale = ru > 0 ? rd / ru : 1.0;
   return {t.sx * xu * scale / t.dpx_mm + t.cx_px, yu * scale / t.dpy_mm + t.cy_px};
 }
@@ -65,7 +66,8 @@ void expect_matches_tsai(const TsaiCalibration& t, double tolerance_px) {
   for (int i = 0; i < 20000 && inside < 500; ++i) {
     const Eigen::Vector3d pets(u(rng), u(rng), h(rng));
     const Eigen::Vector2d expected = tsai_pixel(t, pets);
-    if (!(expected.x() >= 0 && expected.x() < t.width && expected.y() >= 0 && expected.y() < t.height)) {
+    if (!(expected.x() >= 0 && expected.x() < t.width && expected.y() >= 0 &&
+          expected.y() < t.height)) {
       continue;
     }
     const Eigen::Vector2d got = cam.project(m * pets);
@@ -123,10 +125,12 @@ TEST(TsaiImport, Pets2009View001) {
   // image row sees ground.
   Eigen::Vector3d forward = cam.R.row(2).transpose();
   forward.y() = 0.0;
-  const Eigen::Vector3d far_ground = centre + 1e8 * forward.normalized() - Eigen::Vector3d(0, centre.y(), 0);
+  const Eigen::Vector3d far_ground =
+      centre + 1e8 * forward.normalized() - Eigen::Vector3d(0, centre.y(), 0);
   EXPECT_LT(cam.project(far_ground).y(), 0.0);
   // Ground points from the bottom corners project back where they came from.
-  for (const Eigen::Vector2d& pixel : {Eigen::Vector2d(10, 570), Eigen::Vector2d(760, 570), Eigen::Vector2d(384, 100)}) {
+  for (const Eigen::Vector2d& pixel :
+       {Eigen::Vector2d(10, 570), Eigen::Vector2d(760, 570), Eigen::Vector2d(384, 100)}) {
     const Eigen::Vector3d ground = cam.pixel_to_plane(pixel);
     EXPECT_NEAR((cam.project(ground) - pixel).norm(), 0.0, 1e-6);
   }
@@ -137,9 +141,11 @@ TEST(TsaiImport, Pets2009View001) {
 TEST(TsaiImport, MissingAttributeNamesElementAndLine) {
   test::TempDir dir;
   const auto path = dir / "bad.xml";
-  test::write_text(path, "<Camera>\n<Geometry width=\"768\" height=\"576\" dpx=\"0.005\" dpy=\"0.005\"/>\n"
-                         "<Intrinsic focal=\"5\" cx=\"1\" cy=\"2\" sx=\"1\"/>\n"
-                         "<Extrinsic tx=\"0\" ty=\"0\" tz=\"1\" rx=\"0\" ry=\"0\" rz=\"0\"/></Camera>\n");
+  test::write_text(
+      path,
+      "<Camera>\n<Geometry width=\"768\" height=\"576\" dpx=\"0.005\" dpy=\"0.005\"/>\n"
+      "<Intrinsic focal=\"5\" cx=\"1\" cy=\"2\" sx=\"1\"/>\n"
+      "<Extrinsic tx=\"0\" ty=\"0\" tz=\"1\" rx=\"0\" ry=\"0\" rz=\"0\"/></Camera>\n");
   try {
     read_tsai_calibration(path);
     FAIL() << "no error";

@@ -36,9 +36,11 @@ TEST(FrameSource, WrittenVideoReadsBack) {
   test::TempDir dir;
   const auto path = dir / "clip.avi";
   {
-    cv::VideoWriter writer(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, cv::Size(64, 48));
+    cv::VideoWriter writer(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0,
+                           cv::Size(64, 48));
     ASSERT_TRUE(writer.isOpened());
-    for (int i = 0; i < 12; ++i) writer.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(20 * i, 100, 50)));
+    for (int i = 0; i < 12; ++i)
+      writer.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(20 * i, 100, 50)));
   }
   FrameSource source(path);
   EXPECT_FALSE(source.is_folder());

@@ -4,8 +4,9 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <opencv2/core/mat.hpp>
+#include <array>
 #include <memory>
+#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <vector>
 
@@ -19,14 +20,18 @@ namespace duet {
 
 /// The image evidence of one frame, both CV_32F in [0, 1] of the camera's size: `edges` a
 /// smoothed gradient-magnitude map, `silhouette` a smoothed foreground mask.
+/// `foreground_points`: pixel centres spread evenly (row-major stride) over the foreground of
+/// the unsmoothed mask, for the coverage term (the share of the person the model explains).
 struct TrackingObservation {
   cv::Mat edges;
   cv::Mat silhouette;
+  std::vector<cv::Point2f> foreground_points;
 };
 
 struct ObservationOptions {
   double edge_blur_sigma_px = 2.0;
   double silhouette_blur_sigma_px = 2.0;
+  int coverage_samples = 160;  ///< at most this many foreground_points (0: no coverage term)
 };
 
 /// Builds the observation from a colour or grey frame (may be empty: the edges then come from
@@ -48,21 +53,27 @@ struct BodyState {
 };
 
 struct BodyTrackerOptions {
-  AnnealingOptions annealing;          ///< thesis: 10 layers × 256 particles
-  int edge_samples_per_segment = 12;   ///< points along each projected cone's sides
+  AnnealingOptions annealing;         ///< thesis: 10 layers × 256 particles
+  int edge_samples_per_segment = 12;  ///< points along each projected cone's sides
   int interior_samples_per_segment = 12;
-  double edge_weight = 1.0;            ///< Σ_edge's factor in the energy
-  double region_weight = 1.0;          ///< Σ_region's factor
+  double edge_weight = 1.0;    ///< Σ_edge's factor in the energy
+  double region_weight = 1.0;  ///< Σ_region's factor
+  /// (beyond) Factor of the coverage term: the fraction of the observation's foreground_points
+  /// that fall in no projected cone. Σ_edge and Σ_region only ask that the model lie on the
+  /// person, so from one camera a body moved away along the viewing ray (smaller, still inside
+  /// the silhouette) costs nothing and the track drifts in depth; this term asks the reverse.
+  /// 0 gives the thesis's weight exactly.
+  double coverage_weight = 1.0;
   /// Factor of the HMM state's −log-density (Mahalanobis² / 2) in the energy; 0 = no prior term.
   double prior_weight = 0.02;
   /// Between frames the coefficients move this fraction of the way to the successor state's
   /// mean (the HMM prior of SPEC §5); 0 switches the pull off.
   double prior_pull = 0.3;
-  bool use_hmm_prior = true;           ///< false: no successor-state draws, no pull, no prior term
-  double sigma_ground_mm = 60.0;       ///< diffusion at the first layer
+  bool use_hmm_prior = true;      ///< false: no successor-state draws, no pull, no prior term
+  double sigma_ground_mm = 60.0;  ///< diffusion at the first layer
   double sigma_height_mm = 10.0;
   double sigma_heading_rad = 0.15;
-  double sigma_coefficients = 0.4;     ///< × √λ_i of each kept PCA component
+  double sigma_coefficients = 0.4;  ///< × √λ_i of each kept PCA component
   BodySize body_size = default_body_size();
   void validate() const;
 };
@@ -70,8 +81,8 @@ struct BodyTrackerOptions {
 /// One tracked frame.
 struct TrackedFrame {
   BodyState state;
-  Eigen::VectorXd pose_mm;      ///< the model's full point set in world mm (3P)
-  BodyVertexMatrix vertices_mm; ///< the 20 body vertices (NaN where the mapping lacks one)
+  Eigen::VectorXd pose_mm;       ///< the model's full point set in world mm (3P)
+  BodyVertexMatrix vertices_mm;  ///< the 20 body vertices (NaN where the mapping lacks one)
   AnnealingReport report;
 };
 
@@ -111,11 +122,17 @@ class BodyTracker {
  private:
   class Model;
   double energy_of(const BodyState& state, const TrackingObservation& observation) const;
+  void vertices_into(const BodyState& state, BodyVertexMatrix& vertices) const;
 
   Camera camera_;
   MotionModel model_;
   BodyTrackerOptions options_;
   Eigen::MatrixXd vertex_weights_;  // 20 × P: vertex v = Σ_p W(v, p) · point p
+  // The mapping folded into the eigenspace, body frame: flat 3×20 vertices (column-major,
+  // x y z per vertex) = vertex_mean_ + vertex_basis_ · coefficients.
+  Eigen::Matrix<double, 3 * kBodyVertexCount, 1> vertex_mean_;
+  Eigen::Matrix<double, 3 * kBodyVertexCount, Eigen::Dynamic> vertex_basis_;
+  std::array<bool, kBodyVertexCount> vertex_present_{};
   std::unique_ptr<Model> particle_model_;
   AnnealedParticleFilter filter_;
 };

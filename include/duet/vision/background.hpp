@@ -75,7 +75,7 @@ struct HorprasertOptions {
 
 /// Thresholds chosen in training, on the normalised distortions α̂ = (α − 1)/a and CD̂ = CD/b.
 struct HorprasertThresholds {
-  double cd = 0.0;       ///< τ_CD: CD̂ above → foreground
+  double cd = 0.0;        ///< τ_CD: CD̂ above → foreground
   double alpha_hi = 0.0;  ///< τ_α1 (> 0): α̂ above → highlight
   double alpha_lo = 0.0;  ///< τ_α2 (< 0): α̂ below → shadow
 };

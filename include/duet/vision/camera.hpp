@@ -80,7 +80,6 @@ struct CalibrationResult {
   std::vector<std::string> rejected_images;  ///< board not found
 };
 CalibrationResult calibrate_from_chessboards(const std::vector<std::filesystem::path>& images,
-                                             int inner_columns, int inner_rows,
-                                             double square_mm);
+                                             int inner_columns, int inner_rows, double square_mm);
 
 }  // namespace duet

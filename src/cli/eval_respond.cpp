@@ -1,0 +1,232 @@
+// `duet eval respond`: trains a dual model on some pairs, generates B for held-out pairs with
+// every decoder, and reports the per-frame errors (mm) beside the two baselines, with error
+// curves as CSV and PNG (issue #4, SPEC §6 "Accuracy", thesis Figs. 6.11–6.19).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <utility>
+
+#include "command.hpp"
+#include "common.hpp"
+#include "duet/decode/evaluation.hpp"
+#include "duet/io/atomic_file.hpp"
+#include "duet/io/error.hpp"
+#include "eval.hpp"
+#include "plot.hpp"
+#include "response_common.hpp"
+
+namespace duet::cli {
+namespace {
+
+using FilePair = std::pair<std::string, std::string>;
+
+struct EvalRespondArgs {
+  std::vector<FilePair> train_pairs, test_pairs, split_pairs;
+  double split_at = 0.5;
+  std::string hhi;
+  std::string action;
+  int leave_out_pair = -1;
+  int capped_latency = 2;
+  PairReadFlags read;
+  DualTrainFlags train;
+  ResponseFlags response;
+  std::string plot;
+  bool json = false;
+};
+
+struct Split {
+  std::vector<TrainingPair> train;
+  std::vector<NamedPair> test;
+};
+
+Split read_split(const EvalRespondArgs& a) {
+  Split split;
+  for (const auto& [a_path, b_path] : a.train_pairs)
+    split.train.push_back(read_pair_files(a_path, b_path, a.read));
+  for (const auto& [a_path, b_path] : a.test_pairs)
+    split.test.push_back({a_path, read_pair_files(a_path, b_path, a.read)});
+  for (const auto& [a_path, b_path] : a.split_pairs) {
+    const TrainingPair whole = read_pair_files(a_path, b_path, a.read);
+    const auto at = static_cast<Eigen::Index>(std::lround(a.split_at * whole.a.frames()));
+    auto [first, second] = split_pair(whole, at);
+    split.train.push_back(std::move(first));
+    split.test.push_back({fmt::format("{} [{}:]", a_path, at), std::move(second)});
+  }
+  if (!a.hhi.empty()) {
+    const int out = a.leave_out_pair;
+    for (auto& named : read_hhi_pairs(
+             a.hhi, a.action, [out](int p) { return p != out; }, a.read))
+      split.train.push_back(std::move(named.pair));
+    for (auto& named : read_hhi_pairs(
+             a.hhi, a.action, [out](int p) { return p == out; }, a.read))
+      split.test.push_back(std::move(named));
+  }
+  return split;
+}
+
+nlohmann::json curve_json(const ErrorCurve& curve) {
+  return {{"mean_error_mm", curve.mean_error_mm},
+          {"per_frame_error_mm",
+           std::vector<double>(curve.per_frame_error_mm.data(),
+                               curve.per_frame_error_mm.data() + curve.per_frame_error_mm.size())}};
+}
+
+std::vector<PlotSeries> series_of(const PairEvaluation& pair) {
+  std::vector<PlotSeries> series;
+  for (const auto& d : pair.decoders) series.push_back({d.name, d.error.per_frame_error_mm});
+  series.push_back({"mean_pose", pair.mean_pose_baseline.per_frame_error_mm});
+  series.push_back({"nearest_neighbour", pair.nearest_neighbour_baseline.per_frame_error_mm});
+  return series;
+}
+
+void write_plots(const std::filesystem::path& dir, const PairEvaluation& pair) {
+  std::filesystem::create_directories(dir);
+  std::string stem = pair.name;
+  std::replace_if(
+      stem.begin(), stem.end(),
+      [](char c) { return !(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'); },
+      '_');
+  const std::vector<PlotSeries> series = series_of(pair);
+  write_file_atomically(dir / (stem + ".csv"), [&](std::ostream& out) {
+    out << "frame";
+    for (const auto& s : series) out << ',' << s.label << "_mm";
+    out << '\n';
+    for (Eigen::Index t = 0; t < pair.frames; ++t) {
+      out << t;
+      for (const auto& s : series) out << fmt::format(",{}", s.values[t]);
+      out << '\n';
+    }
+  });
+  write_line_plot_png(dir / (stem + ".png"), fmt::format("{}: error of generated B", pair.name),
+                      "frame", "error (mm)", series);
+}
+
+void run(const EvalRespondArgs& a) {
+  std::vector<std::string> problems;
+  check_pair_read_flags(a.read, problems);
+  const DualHmmOptions train_options = to_options(a.train, problems);
+  const ResponseOptions base = to_options(a.response, problems);
+  if (a.hhi.empty() != a.action.empty() || (!a.hhi.empty() && a.leave_out_pair < 0)) {
+    problems.push_back("--hhi, --action and --leave-out-pair go together");
+  }
+  if (!(a.split_at > 0.0 && a.split_at < 1.0)) {
+    problems.push_back(fmt::format("--split-at must be in (0, 1), got {}", a.split_at));
+  }
+  if (a.capped_latency < 0) problems.push_back("--cap must be ≥ 0");
+  throw_if_problems(problems);
+  const Split split = read_split(a);
+  if (split.train.empty() || split.test.empty()) {
+    throw InvalidArgument(
+        "eval respond needs training and test pairs (--train-pair/--test-pair, --split-pair, or "
+        "--hhi/--action/--leave-out-pair)");
+  }
+
+  DualHmmReport report;
+  const DualHmm model = train_dual_reporting(split.train, train_options, report);
+  const std::vector<DecoderSetting> settings = evaluation_settings(base, a.capped_latency);
+  std::vector<PairEvaluation> results;
+  ProgressBar bar("evaluating", static_cast<long>(split.test.size()));
+  for (const NamedPair& test : split.test) {
+    results.push_back(evaluate_pair(model, test, settings));
+    bar.update(static_cast<long>(results.size()));
+    if (!a.plot.empty()) write_plots(a.plot, results.back());
+  }
+  bar.finish();
+
+  std::vector<std::string> names;
+  for (const auto& s : settings) names.push_back(s.name);
+  std::vector<std::string> all_names = names;
+  all_names.insert(all_names.end(), {"mean_pose", "nearest_neighbour"});
+  bool all_paths_equal = true;
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& r : results) {
+    nlohmann::json decoders = nlohmann::json::object();
+    for (const auto& d : r.decoders) {
+      nlohmann::json entry = curve_json(d.error);
+      std::vector<Eigen::Index> lat = d.latency_frames;
+      std::sort(lat.begin(), lat.end());
+      entry["latency_frames"] = {{"median", lat.empty() ? 0 : lat[lat.size() / 2]},
+                                 {"max", lat.empty() ? 0 : lat.back()}};
+      decoders[d.name] = entry;
+    }
+    all_paths_equal = all_paths_equal && r.online_path_equals_offline;
+    pairs.push_back({{"name", r.name},
+                     {"frames", r.frames},
+                     {"decoders", decoders},
+                     {"baselines",
+                      {{"mean_pose", curve_json(r.mean_pose_baseline)},
+                       {"nearest_neighbour", curve_json(r.nearest_neighbour_baseline)}}},
+                     {"online_path_equals_offline", r.online_path_equals_offline}});
+  }
+  nlohmann::json summary = nlohmann::json::object();
+  for (const auto& n : all_names) summary[n] = pooled_mean_error_mm(results, n);
+  const nlohmann::json out = {{"model",
+                               {{"states", model.states()},
+                                {"dims_a", model.dims_a()},
+                                {"dims_b", model.dims_b()},
+                                {"frame", to_string(model.parts().frame)},
+                                {"training_pairs", split.train.size()},
+                                {"iterations", report.baum_welch.iterations}}},
+                              {"response",
+                               {{"trellis", to_string(base.trellis.rule)},
+                                {"trellis_weight", base.trellis.smoothness_weight},
+                                {"window", base.decoder.window},
+                                {"smooth", base.smoothing.weights}}},
+                              {"test_pairs", pairs},
+                              {"mean_error_mm", summary},
+                              {"online_path_equals_offline", all_paths_equal}};
+  if (a.json) {
+    print_json(out);
+    return;
+  }
+  fmt::print("dual HMM: {} states, {} dims, {} frame, {} training pairs; trellis {}\n",
+             model.states(), model.dims_b(), to_string(model.parts().frame), split.train.size(),
+             to_string(base.trellis.rule));
+  fmt::print("{:<40}", "mean error (mm)");
+  for (const auto& n : all_names) fmt::print(" {:>17}", n);
+  fmt::print("\n");
+  for (const auto& r : results) {
+    fmt::print("{:<40}", r.name);
+    for (const auto& n : all_names) fmt::print(" {:>17.1f}", pooled_mean_error_mm({r}, n));
+    fmt::print("\n");
+  }
+  fmt::print("{:<40}", "all test frames");
+  for (const auto& n : all_names) fmt::print(" {:>17.1f}", summary[n].get<double>());
+  fmt::print("\nonline path equals offline Viterbi on every test input: {}\n",
+             all_paths_equal ? "yes" : "NO");
+}
+
+void setup(CLI::App& root) {
+  auto args = std::make_shared<EvalRespondArgs>();
+  auto* command = eval_command(root)->add_subcommand(
+      "respond",
+      "Train a dual model, generate B for held-out pairs with every decoder, report errors (mm) "
+      "beside the mean-pose and nearest-neighbour baselines (SPEC §6)");
+  command->add_option("--train-pair", args->train_pairs, "A_FILE B_FILE to train on (repeatable)");
+  command->add_option("--test-pair", args->test_pairs, "A_FILE B_FILE to test on (repeatable)");
+  command->add_option("--split-pair", args->split_pairs,
+                      "A_FILE B_FILE: train on its first part, test on the rest (repeatable)");
+  command->add_option("--split-at", args->split_at, "--split-pair: training share of the frames")
+      ->capture_default_str();
+  command->add_option("--hhi", args->hhi, "the hhi data folder: pick pairs from it");
+  command->add_option("--action", args->action, "hhi action")
+      ->check(CLI::IsMember({"shaking", "waving", "rocket", "parachute"}));
+  command->add_option("--leave-out-pair", args->leave_out_pair,
+                      "hhi pair of people to test on; the action's other pairs train");
+  command->add_option("--cap", args->capped_latency, "latency cap of the capped online decoder")
+      ->capture_default_str();
+  add_pair_read_flags(command, args->read);
+  add_dual_train_flags(command, args->train, /*states_required=*/false);
+  add_response_flags(command, args->response, /*with_decoder=*/false);
+  command->add_option("--plot", args->plot, "folder for per-frame error CSVs and PNG plots");
+  command->add_flag("--json", args->json, "print the results as JSON");
+  command->callback([args] { run(*args); });
+}
+
+}  // namespace
+
+DUET_REGISTER_COMMAND(47, eval_respond, setup);
+
+}  // namespace duet::cli

@@ -1,0 +1,162 @@
+// `duet track` end to end (issue #5): `duet synth` renders a short CMU slice through a known
+// camera, `duet track --silhouettes` follows it, and the vertex CSV it writes is compared with
+// synth's truth. Broken inputs (a singular camera, an undecodable video) fail with a clear
+// message and leave no output behind.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "duet/io/body_model.hpp"
+#include "duet/io/clip_ops.hpp"
+#include "duet/io/motion_file.hpp"
+#include "duet/io/pose_csv.hpp"
+#include "duet/model/motion_model.hpp"
+#include "duet/vision/camera.hpp"
+#include "duet/vision/camera_rig.hpp"
+#include "test_support.hpp"
+
+namespace duet::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string duet_command(const std::string& args) {
+  return "'" + duet_binary().string() + "' " + args;
+}
+
+std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
+
+// run_command appends 2>&1; the subshell keeps the progress bar out of the JSON on stdout.
+std::string stdout_only(const std::string& command) { return "(" + command + " 2>/dev/null)"; }
+
+// A body-frame model of 18_01 + 19_01 (8 states) trained through the library: the CLI's
+// `train hmm` may not offer --frame body yet. The tracked slice is part of its training data:
+// this test checks the command's machinery; held-out accuracy is `duet eval track`'s job.
+void write_model(const fs::path& path) {
+  ReadOptions read;
+  read.mm_per_unit = kCmuUnitMm;
+  std::vector<MotionClip> clips;
+  for (const char* name : {"cmu/18_01.bvh", "cmu/19_01.bvh"}) {
+    clips.push_back(resample(slice_frames(read_motion(data_dir() / name, read).clip, 1), 30.0));
+  }
+  MotionModelOptions options;
+  options.frame = PoseFrame::Body;
+  options.hmm.states = 8;
+  options.hmm.baum_welch.max_iterations = 20;
+  save_motion_model(path, train_motion_model(clips, options));
+}
+
+// 320×240, f = 300 px, 4 m from the origin at 45° from +Z (the facing after --place 0,0,0):
+// oblique, so front and back do not give the same silhouette.
+Camera oblique_camera() {
+  return look_at_camera(320, 240, 300.0, Eigen::Vector3d(2830.0, 1500.0, 2830.0),
+                        Eigen::Vector3d(0.0, 900.0, 0.0));
+}
+
+int entries_in(const fs::path& folder) {
+  int n = 0;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    (void)entry;
+    ++n;
+  }
+  return n;
+}
+
+TEST(TrackCli, FollowsSynthesisedSilhouettes) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  TempDir dir;
+  write_model(dir / "model.json");
+  write_camera(dir / "cam.json", oblique_camera());
+  std::string output;
+  // 120 fps source without its T-pose, resampled to 30 fps; 12 frames (0.4 s of walking).
+  ASSERT_EQ(
+      run_command(duet_command("synth --motion " + quoted(data_dir() / "cmu/18_01.bvh") +
+                               " --unit cmu --drop-first 1 --camera " + quoted(dir / "cam.json") +
+                               " --place 0,0,0 --frames 12 " + "--out " + quoted(dir / "synth")),
+                  &output),
+      0)
+      << output;
+  ASSERT_EQ(
+      run_command(stdout_only(duet_command(
+                      "track --silhouettes " + quoted(dir / "synth/silhouettes") + " --camera " +
+                      quoted(dir / "cam.json") + " --model " + quoted(dir / "model.json") +
+                      " --layers 6 --particles 128 --seed 2 --init 0,0,0 --json " + "--out " +
+                      quoted(dir / "a.csv"))),
+                  &output),
+      0)
+      << output;
+  const auto report = nlohmann::json::parse(output);
+  EXPECT_EQ(report["frames"], 12);
+  EXPECT_EQ(report["evaluations"], 12 * 6 * 128);
+  EXPECT_GT(report["evaluations_per_s"].get<double>(), 0.0);
+
+  std::vector<std::string> warnings;
+  const MotionClip estimate = read_pose_csv(dir / "a.csv", ReadOptions{}, warnings);
+  const MotionClip truth = read_pose_csv(dir / "synth/truth.csv", ReadOptions{}, warnings);
+  ASSERT_EQ(estimate.frames(), 12);
+  ASSERT_EQ(estimate.points(), kBodyVertexCount);
+  const MotionClip points = read_pose_csv(dir / "a.points.csv", ReadOptions{}, warnings);
+  EXPECT_EQ(points.frames(), 12);
+  ReadOptions read;
+  read.mm_per_unit = kCmuUnitMm;
+  // The model's point set: every point the BVH reader gives for 18_01 (joints and end sites).
+  EXPECT_EQ(points.points(), read_motion(data_dir() / "cmu/18_01.bvh", read).clip.points());
+  const Eigen::VectorXd error = mean_vertex_error_mm(estimate, truth);
+  // 150 mm, as tests/track/body_tracker_test.cpp: a lost track (> 400 mm) or a body turned
+  // round (> 300 mm) is far above it; a 6 × 128 filter with 8 states following a walk from a
+  // known start is well below it.
+  EXPECT_LT(error.mean(), 150.0) << "per-frame errors " << error.transpose();
+}
+
+TEST(TrackCli, SingularCameraIsRejectedAndNothingIsWritten) {
+  TempDir dir;
+  write_text(dir / "cam.json", R"({"width": 320, "height": 240,
+    "K": [0, 0, 160, 0, 0, 120, 0, 0, 1], "dist": [0, 0, 0, 0, 0],
+    "R": [1, 0, 0, 0, -1, 0, 0, 0, -1], "t": [0, 900, 4000]})");
+  fs::create_directories(dir / "sil");
+  write_text(dir / "model.json", "{}");
+  std::string output;
+  const int status =
+      run_command(duet_command("track --silhouettes " + quoted(dir / "sil") + " --camera " +
+                               quoted(dir / "cam.json") + " --model " + quoted(dir / "model.json") +
+                               " --out " + quoted(dir / "a.csv")),
+                  &output);
+  EXPECT_NE(status, 0);
+  EXPECT_THAT(output, ::testing::HasSubstr("cam.json"));
+  EXPECT_FALSE(fs::exists(dir / "a.csv"));
+  EXPECT_FALSE(fs::exists(dir / "a.points.csv"));
+}
+
+TEST(TrackCli, UndecodableVideoIsAnUnreadableInput) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  TempDir dir;
+  write_model(dir / "model.json");
+  write_camera(dir / "cam.json", oblique_camera());
+  write_text(dir / "clip.avi", "this is not a video\n");
+  std::string output;
+  // Exit status 3: an input file that cannot be read (src/cli/main.cpp).
+  EXPECT_EQ(run_command(duet_command("track --video " + quoted(dir / "clip.avi") + " --camera " +
+                                     quoted(dir / "cam.json") + " --model " +
+                                     quoted(dir / "model.json") + " --overlay " +
+                                     quoted(dir / "o.avi") + " --out " + quoted(dir / "a.csv")),
+                        &output),
+            3)
+      << output;
+  EXPECT_THAT(output, ::testing::HasSubstr("clip.avi"));
+  EXPECT_EQ(entries_in(dir.path()), 3);  // model.json, cam.json, clip.avi: no output, no temp
+}
+
+TEST(TrackCli, BadOptionsAreListedTogether) {
+  std::string output;
+  EXPECT_EQ(run_command(duet_command("track --video a.avi --frames b --camera c.json --model "
+                                     "m.json --particles 1 --roi 1,2,3 --out a.csv"),
+                        &output),
+            2);
+  EXPECT_THAT(output, ::testing::HasSubstr("exactly one of"));
+  EXPECT_THAT(output, ::testing::HasSubstr("--particles"));
+  EXPECT_THAT(output, ::testing::HasSubstr("--roi"));
+}
+
+}  // namespace
+}  // namespace duet::test
