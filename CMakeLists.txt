@@ -12,7 +12,7 @@ option(DUET_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${DUET_TOP_LE
 option(DUET_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(DUET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DUET_WERROR "Treat warnings as errors" ON)
-option(DUET_NATIVE "Optimise for this machine's CPU (-march=native); the Makefile turns it on" OFF)
+option(DUET_NATIVE "Optimise for AVX2/FMA CPUs (-march=x86-64-v3); the Makefile turns it on" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -33,7 +33,8 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 for `duet data fetch
 include(cmake/DuetHelpers.cmake)
 if(DUET_NATIVE AND NOT DUET_SANITIZE)
   # The HMM kernels and the tracker are dense linear algebra; AVX2/FMA roughly double Eigen's speed.
-  add_compile_options(-march=native)
+  # Not -march=native: with AVX-512 GCC 12 warns falsely inside its own intrinsics headers.
+  add_compile_options(-march=x86-64-v3)
 endif()
 if(DUET_BUILD_FUZZERS)
   # Coverage instrumentation for every library the fuzzers link.
