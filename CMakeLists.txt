@@ -12,7 +12,9 @@ option(DUET_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${DUET_TOP_LE
 option(DUET_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(DUET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DUET_WERROR "Treat warnings as errors" ON)
-option(DUET_NATIVE "Optimise for AVX2/FMA CPUs (-march=x86-64-v3); the Makefile turns it on" OFF)
+# Off by default: with AVX enabled, GCC 12 reports false -Warray-bounds/-Wmaybe-uninitialized
+# inside Eigen's vectorised loads, which -Werror turns into failures.
+option(DUET_NATIVE "Optimise for AVX2/FMA CPUs (-march=x86-64-v3)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
