@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "duet/io/error.hpp"
+#include "duet/io/pose_csv.hpp"
 
 namespace duet {
 namespace {
@@ -535,15 +536,6 @@ class AsfParser {
   bool hierarchy_seen_ = false;
 };
 
-std::string read_text_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(fmt::format("{}: cannot open for reading", path.string()));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw IoError(fmt::format("{}: read failed", path.string()));
-  return buffer.str();
-}
-
 }  // namespace
 
 Skeleton parse_asf(std::string_view text, const std::string& source_name,
@@ -554,7 +546,7 @@ Skeleton parse_asf(std::string_view text, const std::string& source_name,
 
 Skeleton read_asf(const std::filesystem::path& asf, const ReadOptions& options,
                   std::vector<std::string>& warnings, double* mm_per_unit_out) {
-  return parse_asf(read_text_file(asf), asf.string(), options, warnings, mm_per_unit_out);
+  return parse_asf(text_table::read_file(asf), asf.string(), options, warnings, mm_per_unit_out);
 }
 
 SkeletalMotion parse_amc(std::string_view text, const std::string& source_name,
@@ -713,7 +705,7 @@ SkeletalMotion read_amc(const std::filesystem::path& amc, const ReadOptions& opt
             "needs its skeleton, but {} does not exist ({}; give one with --skeleton FILE.asf)",
             asf.string(), options.skeleton ? "as given" : "the subject's .asf beside the AMC"));
   }
-  const std::string amc_text = read_text_file(amc);
+  const std::string amc_text = text_table::read_file(amc);
   double mm_per_unit = 1.0;
   const Skeleton skeleton = read_asf(asf, options, warnings, &mm_per_unit);
   return parse_amc(amc_text, amc.string(), skeleton, mm_per_unit, options, warnings);

@@ -13,6 +13,7 @@
 
 #include "duet/io/atomic_file.hpp"
 #include "duet/io/error.hpp"
+#include "duet/io/pose_csv.hpp"
 
 namespace duet {
 namespace {
@@ -74,15 +75,6 @@ std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
-}
-
-std::string read_text_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(fmt::format("{}: cannot open for reading", path.string()));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw IoError(fmt::format("{}: read failed", path.string()));
-  return buffer.str();
 }
 
 }  // namespace
@@ -236,7 +228,7 @@ MotionClip parse_trc(std::string_view text, const std::string& source_name,
 
 MotionClip read_trc(const std::filesystem::path& path, const ReadOptions& options,
                     std::vector<std::string>& warnings) {
-  return parse_trc(read_text_file(path), path.string(), options, warnings);
+  return parse_trc(text_table::read_file(path), path.string(), options, warnings);
 }
 
 std::string format_trc(const MotionClip& clip, const std::string& file_name) {
