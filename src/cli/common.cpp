@@ -71,3 +71,58 @@ ProgressBar::~ProgressBar() {
 }
 
 }  // namespace duet::cli
+
+#include <cctype>
+
+#include "duet/io/error.hpp"  // parse_integer_list
+
+namespace duet::cli {
+
+std::vector<long> parse_integer_list(const std::string& text, const std::string& option,
+                                     long min_value) {
+  if (text.empty()) {
+    throw InvalidArgument(fmt::format("{}: empty list (expected integers n1,n2,…)", option));
+  }
+  std::vector<long> out;
+  std::size_t begin = 0;
+  // A manual scan rather than getline: getline drops a trailing empty field ("3,4,").
+  while (true) {
+    const std::size_t comma = text.find(',', begin);
+    const std::string field =
+        text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    long value = 0;
+    std::size_t used = 0;
+    try {
+      value = std::stol(field, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    // stol skips leading blanks and stops at trailing junk: only an exact integer counts.
+    const bool blank_first = !field.empty() && std::isspace(static_cast<unsigned char>(field[0]));
+    if (field.empty() || used != field.size() || blank_first) {
+      throw InvalidArgument(
+          fmt::format("{}: '{}' (field {} of '{}') is not an integer (expected n1,n2,…)", option,
+                      field, out.size() + 1, text));
+    }
+    if (value < min_value) {
+      throw InvalidArgument(fmt::format("{}: {} (field {} of '{}') is less than {}", option, value,
+                                        out.size() + 1, text, min_value));
+    }
+    out.push_back(value);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  return out;
+}
+
+std::vector<long> parse_integer_list(const std::string& text, const std::string& option,
+                                     long min_value, std::vector<std::string>& problems) {
+  try {
+    return parse_integer_list(text, option, min_value);
+  } catch (const InvalidArgument& e) {
+    problems.emplace_back(e.what());
+    return {};
+  }
+}
+
+}  // namespace duet::cli

@@ -46,3 +46,20 @@ class ProgressBar {
 };
 
 }  // namespace duet::cli
+
+#include <vector>  // parse_integer_list
+
+namespace duet::cli {
+
+/// Parses a comma-separated list of integers such as `--split 46,97,133` or
+/// `--states-per-part 15,11,19` (SPEC §8). Every field must be a whole integer ≥ `min_value`.
+/// Throws InvalidArgument naming `option`, the bad field and what was expected; an empty text
+/// or an empty field is an error too.
+std::vector<long> parse_integer_list(const std::string& text, const std::string& option,
+                                     long min_value);
+/// The same, for validation that lists every problem at once: on an error the message is
+/// appended to `problems` and the result is empty.
+std::vector<long> parse_integer_list(const std::string& text, const std::string& option,
+                                     long min_value, std::vector<std::string>& problems);
+
+}  // namespace duet::cli

@@ -4,7 +4,6 @@
 #include <fmt/format.h>
 
 #include <memory>
-#include <sstream>
 
 #include "command.hpp"
 #include "common.hpp"
@@ -40,23 +39,6 @@ struct TrainCombinedArgs {
   PairReadFlags read;
 };
 
-std::vector<int> parse_int_list(const std::string& text, const std::string& option) {
-  std::vector<int> out;
-  std::stringstream stream(text);
-  std::string field;
-  while (std::getline(stream, field, ',')) {
-    try {
-      std::size_t used = 0;
-      out.push_back(std::stoi(field, &used));
-      if (used != field.size()) throw std::invalid_argument(field);
-    } catch (const std::exception&) {
-      throw InvalidArgument(
-          fmt::format("{}: '{}' is not an integer (expected n1,n2,…)", option, field));
-    }
-  }
-  return out;
-}
-
 void run(const TrainCombinedArgs& a) {
   std::vector<std::string> problems;
   check_pair_read_flags(a.read, problems);
@@ -67,6 +49,12 @@ void run(const TrainCombinedArgs& a) {
     problems.push_back("give exactly one of --states-per-part n1,n2,… and --bic");
   }
   if (a.iterations < 1) problems.push_back("--iterations must be ≥ 1");
+  const std::vector<long> given_splits =
+      a.split == "auto" ? std::vector<long>{} : parse_integer_list(a.split, "--split", 1, problems);
+  const std::vector<long> given_states =
+      a.bic || a.states_per_part.empty()
+          ? std::vector<long>{}
+          : parse_integer_list(a.states_per_part, "--states-per-part", 1, problems);
   throw_if_problems(problems);
 
   std::vector<MotionClip> clips;
@@ -89,7 +77,7 @@ void run(const TrainCombinedArgs& a) {
                     {"splits_at_model_rate", found.split.splits},
                     {"threshold", found.split.threshold}};
   } else {
-    for (const int s : parse_int_list(a.split, "--split")) splits.push_back(s);
+    splits.assign(given_splits.begin(), given_splits.end());
     split_record = {{"auto", false}};
   }
 
@@ -98,7 +86,7 @@ void run(const TrainCombinedArgs& a) {
   base.eigenspace.energy = a.energy;
   if (a.dims > 0) base.eigenspace.dims = a.dims;
   CombinedHmmOptions options;
-  if (!a.bic) options.states_per_part = parse_int_list(a.states_per_part, "--states-per-part");
+  for (const long n : given_states) options.states_per_part.push_back(static_cast<int>(n));
   options.bic_min_states = a.bic_min;
   options.bic_max_states = a.bic_max;
   options.epsilon = a.epsilon;

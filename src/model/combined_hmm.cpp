@@ -224,19 +224,14 @@ MotionModel train_combined_motion_model(const std::vector<MotionClip>& clips,
                                         const CombinedHmmOptions& options,
                                         CombinedHmmReport* report) {
   validate(options);
-  // train_motion_model owns the checks on the clips and the pooled eigenspace fit; a one-state
-  // HMM with one iteration makes its own HMM cost next to nothing, and it is then replaced.
-  MotionModelOptions space_only = base;
-  space_only.hmm = GaussianHmmOptions{};
-  space_only.hmm.states = 1;
-  space_only.hmm.initialisation = HmmInitialisation::KMeans;
-  space_only.hmm.initialisation_iterations = 1;
-  space_only.hmm.baum_welch.max_iterations = 1;
-  MotionModel model = train_motion_model(clips, space_only);
-  std::vector<Eigen::MatrixXd> sequences;
-  for (const MotionClip& clip : clips) {
-    sequences.push_back(model.eigenspace.project_frames(poses_in_frame(clip, base.frame)));
-  }
+  // One eigenspace on every clip's frames pooled, so all the parts' Gaussians live in it.
+  FittedEigenspace fitted = fit_eigenspace(clips, base.frame, base.eigenspace);
+  MotionModel model;
+  model.points = std::move(fitted.points);
+  model.fps = fitted.fps;
+  model.frame = fitted.frame;
+  model.eigenspace = std::move(fitted.eigenspace);
+  const std::vector<Eigen::MatrixXd>& sequences = fitted.sequences;
   CombinedHmmReport local;
   const CombinedHmm combined = CombinedHmm::train(sequences, splits, options, &local);
   model.hmm = combined.hmm();

@@ -68,8 +68,8 @@ Eigen::MatrixXd poses_in_frame(const MotionClip& clip, PoseFrame frame) {
   return out;
 }
 
-MotionModel train_motion_model(const std::vector<MotionClip>& clips,
-                               const MotionModelOptions& options, BaumWelchReport* report) {
+FittedEigenspace fit_eigenspace(const std::vector<MotionClip>& clips, PoseFrame frame,
+                                const EigenspaceOptions& options) {
   if (clips.empty()) throw InvalidArgument("motion model: no training clips");
   const MotionClip& first = clips.front();
   std::vector<Eigen::MatrixXd> poses;
@@ -82,7 +82,7 @@ MotionModel train_motion_model(const std::vector<MotionClip>& clips,
       throw InvalidArgument(fmt::format("motion model: clip {} is at {} fps, clip 0 at {} fps", i,
                                         clips[i].fps, first.fps));
     }
-    poses.push_back(poses_in_frame(clips[i], options.frame));
+    poses.push_back(poses_in_frame(clips[i], frame));
     total += poses.back().rows();
   }
   Eigen::MatrixXd pooled(total, first.positions_mm.cols());
@@ -91,15 +91,25 @@ MotionModel train_motion_model(const std::vector<MotionClip>& clips,
     pooled.middleRows(row, p.rows()) = p;
     row += p.rows();
   }
+  FittedEigenspace fitted;
+  fitted.points = first.point_names;
+  fitted.fps = first.fps;
+  fitted.frame = frame;
+  fitted.eigenspace = Eigenspace::fit(pooled, options);
+  fitted.sequences.reserve(poses.size());
+  for (const auto& p : poses) fitted.sequences.push_back(fitted.eigenspace.project_frames(p));
+  return fitted;
+}
+
+MotionModel train_motion_model(const std::vector<MotionClip>& clips,
+                               const MotionModelOptions& options, BaumWelchReport* report) {
+  FittedEigenspace fitted = fit_eigenspace(clips, options.frame, options.eigenspace);
   MotionModel model;
-  model.points = first.point_names;
-  model.fps = first.fps;
-  model.frame = options.frame;
-  model.eigenspace = Eigenspace::fit(pooled, options.eigenspace);
-  std::vector<Eigen::MatrixXd> sequences;
-  sequences.reserve(poses.size());
-  for (const auto& p : poses) sequences.push_back(model.eigenspace.project_frames(p));
-  model.hmm = GaussianHmm::train(sequences, options.hmm, report);
+  model.points = std::move(fitted.points);
+  model.fps = fitted.fps;
+  model.frame = fitted.frame;
+  model.eigenspace = std::move(fitted.eigenspace);
+  model.hmm = GaussianHmm::train(fitted.sequences, options.hmm, report);
   return model;
 }
 

@@ -45,9 +45,26 @@ struct MotionModelOptions {
   GaussianHmmOptions hmm;
 };
 
-/// Fits the eigenspace on every clip's frames pooled and the HMM on the clips as sequences.
-/// All clips must have the same points (in the same order) and rate. `report` receives
-/// Baum–Welch's history.
+/// A motion model's eigenspace fitted on its own (the first half of train_motion_model, SPEC §4
+/// "PCA eigenmodel"), for models that train their HMM another way (the combined HMM, SPEC §8).
+/// Layout: `sequences[i]` is clip i's poses in `frame`, projected: frames × eigenspace.dims().
+struct FittedEigenspace {
+  std::vector<std::string> points;
+  double fps = 30.0;
+  PoseFrame frame = PoseFrame::Body;
+  Eigenspace eigenspace;
+  std::vector<Eigen::MatrixXd> sequences;
+};
+
+/// Moves every clip to `frame` (poses_in_frame), fits one eigenspace on all their frames pooled
+/// and projects each clip. All clips must have the same points (in the same order) and rate:
+/// InvalidArgument naming the first clip that differs (or when there are none); Eigenspace::fit's
+/// errors otherwise.
+FittedEigenspace fit_eigenspace(const std::vector<MotionClip>& clips, PoseFrame frame,
+                                const EigenspaceOptions& options);
+
+/// fit_eigenspace, then the HMM trained on its sequences.
+/// Clips as for fit_eigenspace. `report` receives Baum–Welch's history.
 MotionModel train_motion_model(const std::vector<MotionClip>& clips,
                                const MotionModelOptions& options,
                                BaumWelchReport* report = nullptr);
