@@ -16,6 +16,7 @@
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "motion_export.hpp"
 #include "response_common.hpp"
 #include "train.hpp"
 
@@ -26,6 +27,7 @@ struct RespondArgs {
   std::string model;
   std::string input;
   std::string out;
+  std::string out_skeleton;  // BVH whose skeleton a .bvh --out is fitted onto
   bool stream = false;
   int drop_first = 0;
   ResponseFlags response;
@@ -79,23 +81,19 @@ double median(std::vector<Eigen::Index> values) {
 }
 
 void run_batch(const RespondArgs& a, const DualHmm& model, const ResponseOptions& options) {
-  const std::string format = format_from_extension(a.out);
-  if (format != "csv" && format != "trc") {
-    throw InvalidArgument(fmt::format("--out {}: write .csv (pose CSV) or .trc", a.out));
-  }
   const MotionClip input = read_input(a, model);
   const auto start = std::chrono::steady_clock::now();
   const ResponseResult result = respond(model, input, options);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  write_motion(a.out, result.b);
+  const GeneratedMotionExport written = write_generated_motion(a.out, result.b, a.out_skeleton);
 
   const auto& lat = result.latency_frames;
   const double frames = static_cast<double>(std::max<Eigen::Index>(1, input.frames()));
   double mean_latency = 0.0;
   for (const Eigen::Index l : lat) mean_latency += static_cast<double>(l);
   mean_latency /= frames;
-  const nlohmann::json summary = {
+  nlohmann::json summary = {
       {"out", a.out},
       {"frames", input.frames()},
       {"fps", input.fps},
@@ -108,6 +106,10 @@ void run_batch(const RespondArgs& a, const DualHmm& model, const ResponseOptions
        {{"median", median(lat)},
         {"max", lat.empty() ? 0 : *std::max_element(lat.begin(), lat.end())}}},
       {"decode_us_per_frame", 1e6 * seconds / frames}};
+  if (written.fit) {
+    summary["skeleton"] = a.out_skeleton;
+    summary["fit"] = fit_report_json(*written.fit);
+  }
   if (a.json) {
     print_json(summary);
     return;
@@ -117,6 +119,10 @@ void run_batch(const RespondArgs& a, const DualHmm& model, const ResponseOptions
       "average, {:.1f} µs per frame\n",
       a.out, input.frames(), to_string(options.decoder.kind), mean_latency,
       1000.0 * mean_latency / input.fps, 1e6 * seconds / frames);
+  if (written.fit) {
+    fmt::print("{}: fitted onto the skeleton of {}, IK RMS {:.3f} mm mean, {:.3f} mm max\n", a.out,
+               a.out_skeleton, written.fit->mean_rms_mm, written.fit->max_rms_mm);
+  }
 }
 
 // Standard input as pose CSV: header first, then one frame a line. Each decided B frame is
@@ -203,6 +209,10 @@ void run(const RespondArgs& a) {
   if (a.drop_first < 0) problems.push_back("--drop-first must be ≥ 0");
   if (!a.stream && a.input.empty()) problems.push_back("--input is required (or --stream)");
   if (!a.stream && a.out.empty()) problems.push_back("--out is required (or --stream)");
+  if (!a.stream && !a.out.empty())
+    check_generated_motion_output(a.out, a.out_skeleton, problems, "--out", "--out-skeleton");
+  if (a.stream && !a.out_skeleton.empty())
+    problems.push_back("--out-skeleton is for a .bvh --out, not --stream");
   if (a.stream && (!a.input.empty() || !a.out.empty())) {
     problems.push_back(
         "--stream reads standard input and writes standard output: no --input/--out");
@@ -222,7 +232,12 @@ void setup(CLI::App& root) {
       "respond", "Generate the character B's response to person A's motion (SPEC §6)");
   command->add_option("--model", args->model, "dual model file (duet train dual)")->required();
   command->add_option("--input", args->input, "A's motion file");
-  command->add_option("--out", args->out, "B's motion file: .csv (pose CSV) or .trc");
+  command->add_option("--out", args->out,
+                      "B's motion file: .csv (pose CSV), .trc, or .bvh (with --out-skeleton)");
+  // Not --skeleton: that is the shared reading option (the ASF of an AMC input).
+  command->add_option("--out-skeleton", args->out_skeleton,
+                      "BVH whose skeleton a .bvh --out uses (e.g. B's own BVH): joint angles "
+                      "fitted to B's points by inverse kinematics");
   command->add_flag("--stream", args->stream,
                     "read A as pose-CSV lines on standard input, write B's lines to standard "
                     "output as each is decided");
