@@ -63,6 +63,8 @@ target_link_libraries(duet PRIVATE duet_all CLI11::CLI11 nlohmann_json::nlohmann
 target_compile_definitions(duet PRIVATE DUET_VERSION="${PROJECT_VERSION}"
                                         DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 duet_set_warnings(duet)
+include(cmake/DuetWeb.cmake)
+duet_add_web_bundles(duet ENTRIES viewer report)
 set_target_properties(duet PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 if(DUET_BUILD_TESTS)

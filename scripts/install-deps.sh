@@ -7,8 +7,12 @@ packages=(
   libeigen3-dev libopencv-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libplplot-dev plplot-driver-cairo ffmpeg libssl-dev curl
+  chromium
 )
 missing=()
+# Node.js and npm bundle the web front end at build time; a machine that already has them (from
+# NodeSource, say) keeps its own, since Debian's npm conflicts with those.
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done

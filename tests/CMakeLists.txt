@@ -13,7 +13,10 @@ target_compile_definitions(duet_test_support PRIVATE
   DUET_TEST_DATA_DEFAULT="${DUET_TEST_DATA}"
   DUET_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   DUET_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference"
-  DUET_BINARY="$<TARGET_FILE:duet>")
+  DUET_BINARY="$<TARGET_FILE:duet>"
+  DUET_WEB_NODE_MODULES="${PROJECT_BINARY_DIR}/web/node_modules"
+  DUET_BROWSER_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/browser"
+  DUET_CHROMIUM="/usr/bin/chromium")
 duet_set_warnings(duet_test_support)
 
 foreach(stage IN ITEMS io model decode vision render track segment cli)

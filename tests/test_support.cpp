@@ -17,6 +17,18 @@ std::filesystem::path fixtures_dir() { return DUET_FIXTURES_DIR; }
 std::filesystem::path reference_dir() { return DUET_REFERENCE_DIR; }
 std::filesystem::path duet_binary() { return DUET_BINARY; }
 
+bool browser_available() {
+  return std::filesystem::exists(DUET_WEB_NODE_MODULES "/playwright-core") &&
+         std::filesystem::exists(DUET_CHROMIUM) && run_command("node --version") == 0;
+}
+
+int run_browser_check(const std::string& script, const std::string& args, std::string* output) {
+  const std::string command = std::string("NODE_PATH='") + DUET_WEB_NODE_MODULES +
+                              "' DUET_CHROMIUM='" + DUET_CHROMIUM + "' node '" +
+                              DUET_BROWSER_TESTS_DIR + "/" + script + "' " + args;
+  return run_command(command, output);
+}
+
 TempDir::TempDir() {
   std::random_device device;
   std::mt19937_64 rng(device());

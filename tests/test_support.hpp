@@ -17,6 +17,13 @@ std::filesystem::path reference_dir();
 /// The built duet executable.
 std::filesystem::path duet_binary();
 
+/// Runs `node tests/browser/<script> <args>` with the build's node_modules (playwright-core)
+/// on NODE_PATH; returns the exit code and the output. Headless Debian Chromium is the browser.
+int run_browser_check(const std::string& script, const std::string& args, std::string* output);
+
+/// Whether run_browser_check can work here: node, the build's node_modules and /usr/bin/chromium.
+bool browser_available();
+
 /// A fresh empty folder under the system temp dir, removed when the object dies.
 class TempDir {
  public:

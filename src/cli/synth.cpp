@@ -22,6 +22,7 @@
 #include "duet/io/pose_csv.hpp"
 #include "duet/render/body_renderer.hpp"
 #include "duet/vision/camera.hpp"
+#include "scene.hpp"
 
 namespace duet::cli {
 namespace {
@@ -90,19 +91,6 @@ void validate(const SynthArgs& args) {
   if (!is_video_path(out) && fs::is_directory(out) && !fs::is_empty(out) && !args.force)
     problems += fmt::format("; --out folder '{}' is not empty (--force replaces it)", args.out);
   if (!problems.empty()) throw InvalidArgument("synth" + problems);
-}
-
-// Composes the normalisation with the placement: x' = R_place (R_norm x + t_norm) + t_place.
-SceneTransform placement(const MotionClip& vertices, const std::array<double, 3>& place) {
-  const SceneTransform normalise = normalising_transform(vertices);
-  const double heading = place[2] * std::numbers::pi / 180.0;
-  Eigen::Matrix3d turn;
-  turn << std::cos(heading), 0, std::sin(heading), 0, 1, 0, -std::sin(heading), 0,
-      std::cos(heading);
-  SceneTransform result;
-  result.rotation = turn * normalise.rotation;
-  result.translation_mm = turn * normalise.translation_mm + Eigen::Vector3d(place[0], 0, place[1]);
-  return result;
 }
 
 // Removes a temporary output folder unless released.
@@ -199,7 +187,7 @@ void run(const SynthArgs& args) {
   if (!args.place.empty()) {
     std::array<double, 3> place{};
     parse_triple(args.place, place);
-    vertices = transformed(vertices, placement(vertices, place));
+    vertices = transformed(vertices, placement(vertices, place[0], place[1], place[2]));
   }
   if (args.frames > 0 && args.frames < vertices.frames())
     vertices = slice_frames(vertices, 0, args.frames);

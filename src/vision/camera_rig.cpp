@@ -1,5 +1,7 @@
 #include "duet/vision/camera_rig.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Geometry>
 
 #include "duet/io/error.hpp"
@@ -28,6 +30,22 @@ Camera look_at_camera(int width, int height, double focal_px, const Eigen::Vecto
   camera.R.row(2) = forward.transpose();
   camera.t = -camera.R * centre_mm;
   return camera;
+}
+
+Camera cropped_camera(const Camera& camera, const cv::Rect& crop) {
+  if (crop.width <= 0 || crop.height <= 0 || crop.x < 0 || crop.y < 0 ||
+      crop.x + crop.width > camera.width || crop.y + crop.height > camera.height) {
+    throw InvalidArgument(fmt::format(
+        "camera crop {}x{} at ({}, {}): expected a non-empty rectangle inside the {}x{} image",
+        crop.width, crop.height, crop.x, crop.y, camera.width, camera.height));
+  }
+  Camera out = camera;
+  out.width = crop.width;
+  out.height = crop.height;
+  // Distortion acts on normalised coordinates before K, so a crop only shifts K's centre.
+  out.K(0, 2) -= crop.x;
+  out.K(1, 2) -= crop.y;
+  return out;
 }
 
 }  // namespace duet

@@ -1,0 +1,92 @@
+// `duet demo --quick` end to end (issue #6): the whole chain runs on the real data in DUET_DATA
+// and leaves every file it promises — models, footage, composite, B as CSV and BVH, viewer,
+// report, summary — with numbers that are finite and a composite that differs from the footage
+// exactly where a character was drawn.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "test_support.hpp"
+
+namespace duet::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+int frame_count(const fs::path& video, cv::Size* size) {
+  cv::VideoCapture capture(video.string());
+  int frames = 0;
+  cv::Mat frame;
+  while (capture.read(frame)) {
+    *size = frame.size();
+    ++frames;
+  }
+  return frames;
+}
+
+TEST(DemoCli, QuickRunWritesEverythingItPromises) {
+  DUET_REQUIRE_DATA("cmu/22_14.bvh");
+  DUET_REQUIRE_DATA("video/vtest.avi");
+  TempDir dir;
+  const fs::path out = dir / "demo";
+  std::string output;
+  ASSERT_EQ(run_command(
+                "'" + duet_binary().string() + "' demo --quick --json --out '" + out.string() + "'",
+                &output),
+            0)
+      << output;
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  const auto& headline = summary.at("headline");
+  const int frames = headline.at("frames").get<int>();
+  EXPECT_EQ(frames, 24);  // --quick runs 24 held-out frames
+  for (const char* key :
+       {"tracking error mean (mm)", "response error, live windowed (mm)",
+        "response error, standard (mm)", "response error, windowed (mm)",
+        "baseline: mean pose (mm)", "baseline: nearest neighbour (mm)", "live loop frames/s"}) {
+    const double v = headline.at(key).get<double>();
+    EXPECT_TRUE(std::isfinite(v) && v > 0.0) << key << " = " << v;
+  }
+  for (const char* stage : {"silhouette", "track", "respond", "composite", "total"}) {
+    EXPECT_GT(summary.at("live loop per stage (ms, budget 33 ms a frame)")
+                  .at(stage)
+                  .at("mean_ms")
+                  .get<double>(),
+              0.0)
+        << stage;
+  }
+  for (const auto& [key, path] : summary.at("files").items())
+    EXPECT_TRUE(fs::exists(path.get<std::string>())) << key;
+
+  cv::Size footage_size, composite_size;
+  EXPECT_EQ(frame_count(out / "footage.mp4", &footage_size), frames);
+  EXPECT_EQ(frame_count(summary.at("files").at("composite").get<std::string>(), &composite_size),
+            frames);
+  EXPECT_EQ(composite_size, footage_size);
+
+  // B was drawn: the composite differs from the footage in a body-sized number of pixels of
+  // every frame, and in far fewer than all of them.
+  cv::VideoCapture footage((out / "footage.mp4").string());
+  cv::VideoCapture composite(summary.at("files").at("composite").get<std::string>());
+  cv::Mat a, b, diff, grey;
+  for (int f = 0; f < frames && footage.read(a) && composite.read(b); ++f) {
+    cv::absdiff(a, b, diff);
+    cv::extractChannel(diff, grey, 1);
+    const int changed = cv::countNonZero(grey > 40);
+    EXPECT_GT(changed, 200) << "frame " << f;
+    EXPECT_LT(changed, a.total() / 3) << "frame " << f;
+  }
+
+  // The pages are self-contained and hold their data.
+  const std::string report = read_text(out / "report.html");
+  EXPECT_THAT(report, ::testing::HasSubstr("DUET_DATA"));
+  EXPECT_THAT(report, ::testing::Not(::testing::HasSubstr("src=\"http")));
+  const std::string viewer = read_text(out / "viewer.html");
+  EXPECT_THAT(viewer, ::testing::HasSubstr("DUET_DATA"));
+}
+
+}  // namespace
+}  // namespace duet::test
