@@ -31,6 +31,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 for `duet data fetch`
+# PLplot draws the evaluation plots. Through pkg-config: Debian's plplotConfig.cmake requires
+# every language binding to be installed.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 
 include(cmake/DuetHelpers.cmake)
 if(DUET_NATIVE AND NOT DUET_SANITIZE)
@@ -57,9 +61,15 @@ target_link_libraries(duet_all INTERFACE ${DUET_STAGE_TARGETS})
 add_library(duet::duet ALIAS duet_all)
 
 file(GLOB DUET_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
+# The plotter is a library of its own so tests/cli/plot_test.cpp can call it directly.
+list(REMOVE_ITEM DUET_CLI_SOURCES ${PROJECT_SOURCE_DIR}/src/cli/plot.cpp)
+add_library(duet_cli_plot STATIC src/cli/plot.cpp)
+target_include_directories(duet_cli_plot PUBLIC ${PROJECT_SOURCE_DIR}/src/cli)
+target_link_libraries(duet_cli_plot PUBLIC duet_io PRIVATE PkgConfig::PLPLOT)
+duet_set_warnings(duet_cli_plot)
 add_executable(duet ${DUET_CLI_SOURCES})
-target_link_libraries(duet PRIVATE duet_all CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
-                                    OpenSSL::Crypto ${OpenCV_LIBS})
+target_link_libraries(duet PRIVATE duet_all duet_cli_plot CLI11::CLI11 nlohmann_json::nlohmann_json
+                                    fmt::fmt OpenSSL::Crypto ${OpenCV_LIBS})
 target_compile_definitions(duet PRIVATE DUET_VERSION="${PROJECT_VERSION}"
                                         DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 duet_set_warnings(duet)
@@ -72,6 +82,7 @@ if(DUET_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+  target_link_libraries(cli_plot_test PRIVATE duet_cli_plot)  # not part of duet_all
 endif()
 if(DUET_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -25,6 +25,7 @@
 #include "command.hpp"
 #include "common.hpp"
 #include "duet/decode/evaluation.hpp"
+#include "duet/io/bvh.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/motion_file.hpp"
 #include "duet/io/pose_csv.hpp"
@@ -97,6 +98,33 @@ fs::path require_file(const fs::path& root, const std::string& relative) {
         "demo: {} is missing (DUET_DATA = {}); `duet data fetch` or `make demo` gets the data",
         path.string(), root.string()));
   return path;
+}
+
+// A CMU trial as the data README lays it out (BVH), or as `duet data fetch` gets it from
+// mocap.cs.cmu.edu (AMC with the subject's ASF beside it).
+fs::path require_trial(const fs::path& root, const std::string& trial) {
+  for (const char* ext : {".bvh", ".amc"}) {
+    const fs::path path = root / "cmu" / (trial + ext);
+    if (fs::exists(path)) return path;
+  }
+  throw IoError(
+      fmt::format("demo: {}/cmu/{}.bvh (or .amc) is missing (DUET_DATA = {}); `duet data fetch` or "
+                  "`make demo` gets it",
+                  root.string(), trial, root.string()));
+}
+
+// The camera of vtest.avi: its PETS 2009 Tsai calibration, or — where that file is missing — a
+// stand-in camera of the same size looking down on the grass from about where PETS's stands, so
+// the demo still runs (the people then do not stand on the footage's ground exactly).
+Camera street_camera(const fs::path& root) {
+  const fs::path tsai = root / "calib/pets2009_view001/View_001.xml";
+  if (fs::exists(tsai)) return import_tsai_camera(tsai);
+  warn(
+      fmt::format("{} is missing: using a stand-in camera, so the figures will not sit on the "
+                  "street's ground exactly",
+                  tsai.string()));
+  return look_at_camera(768, 576, 700.0, Eigen::Vector3d(0.0, 9000.0, -16000.0),
+                        Eigen::Vector3d(0.0, 0.0, 0.0));
 }
 
 void step(int number, const std::string& what) { fmt::print(stderr, "[{}/6] {}\n", number, what); }
@@ -196,12 +224,11 @@ void run(const DemoArgs& args) {
   const fs::path root = data_root();
   const fs::path out(args.out);
   fs::create_directories(out);
-  const fs::path a_file = require_file(root, "cmu/22_14.bvh");
-  const fs::path b_file = require_file(root, "cmu/23_14.bvh");
-  const fs::path shake_a = require_file(root, "cmu/18_01.bvh");
-  const fs::path shake_b = require_file(root, "cmu/19_01.bvh");
+  const fs::path a_file = require_trial(root, "22_14");
+  const fs::path b_file = require_trial(root, "23_14");
+  const fs::path shake_a = require_trial(root, "18_01");
+  const fs::path shake_b = require_trial(root, "19_01");
   const fs::path vtest = require_file(root, "video/vtest.avi");
-  const fs::path tsai = require_file(root, "calib/pets2009_view001/View_001.xml");
 
   // 1. Models.
   step(1, "training the tracking HMM and the dual response model");
@@ -243,7 +270,7 @@ void run(const DemoArgs& args) {
 
   // 2. The footage.
   step(2, "rendering the held-out person A over the street of vtest.avi");
-  const Camera full_camera = import_tsai_camera(tsai);
+  const Camera full_camera = street_camera(root);
   const Camera camera = cropped_camera(full_camera, kCrop);
   const Eigen::Vector3d spot = full_camera.pixel_to_plane(kSpotPixel, 0.0);
   const double heading_deg = side_on_heading_deg(a_test, b_test, full_camera, spot);
@@ -378,8 +405,14 @@ void run(const DemoArgs& args) {
   write_pose_csv(out / "b_generated.csv", b_live);
   ReadOptions skeleton_read;
   skeleton_read.mm_per_unit = 56.444;
+  fs::path b_skeleton = b_file;
+  if (b_file.extension() != ".bvh") {  // AMC: B's own ASF skeleton, written out as BVH first
+    const LoadedMotion loaded = read_motion_reporting(b_file, cmu);
+    b_skeleton = out / "b_skeleton.bvh";
+    write_bvh(b_skeleton, *loaded.skeletal);
+  }
   const GeneratedMotionExport bvh =
-      write_generated_motion(out / "b_generated.bvh", b_live, b_file.string(), skeleton_read);
+      write_generated_motion(out / "b_generated.bvh", b_live, b_skeleton.string(), skeleton_read);
   ViewerScene scene;
   scene.title = "duet demo: tracked A and generated B";
   scene.fps = kFps;
