@@ -6,7 +6,9 @@
 // Rates are frames per second ("frames/s"); "ms/iter" is one Baum–Welch iteration.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <random>
 #include <vector>
 
@@ -78,30 +80,50 @@ const Problem& problem(int index) {
   return *slot;
 }
 
-// Iterations of Baum–Welch timed together; the per-iteration time also carries 1/kIterations
-// of the last (convergence-check) E-step, so it slightly overstates the cost.
+// One Baum–Welch iteration (an E-step and an M-step) timed exactly: baum_welch with
+// max_iterations = 1 + kIterations does kIterations more E- and M-steps than with
+// max_iterations = 1 (both end with the same convergence-check E-step), so the difference of the
+// two, divided by kIterations, is one iteration. Reported as the benchmark's (manual, wall-clock)
+// time, with "cpu ms/iter" the same difference in process CPU time (the figure to quote on a
+// loaded machine for one thread).
 constexpr int kIterations = 4;
+
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 void BM_BaumWelch(benchmark::State& state) {
   const Problem& p = problem(static_cast<int>(state.range(0)));
   BaumWelchOptions options;
-  options.max_iterations = kIterations;
   options.tolerance = 0.0;
   options.threads = static_cast<int>(state.range(1));
-  double seconds = 0.0;
+  double wall = 0.0;
+  double cpu = 0.0;
   for (auto _ : state) {
-    Eigen::VectorXd initial = p.model.initial();
-    Eigen::MatrixXd transition = p.model.transition();
-    GaussianEmission emission = p.model.emission();
-    const auto start = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(baum_welch(p.sequences, initial, transition, emission, options));
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    double iteration_wall = 0.0;
+    for (const int iterations : {1, 1 + kIterations}) {
+      options.max_iterations = iterations;
+      Eigen::VectorXd initial = p.model.initial();
+      Eigen::MatrixXd transition = p.model.transition();
+      GaussianEmission emission = p.model.emission();
+      const double sign = iterations == 1 ? -1.0 : 1.0;
+      const double cpu_start = process_cpu_seconds();
+      const auto start = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(baum_welch(p.sequences, initial, transition, emission, options));
+      iteration_wall +=
+          sign * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      cpu += sign * (process_cpu_seconds() - cpu_start);
+    }
+    state.SetIterationTime(std::max(0.0, iteration_wall) / kIterations);
+    wall += iteration_wall;
   }
   const double frames = kSizes[state.range(0)].total_frames;
-  state.counters["frames/s"] =
-      frames * kIterations * static_cast<double>(state.iterations()) / seconds;
-  state.counters["ms/iter"] =
-      1e3 * seconds / (kIterations * static_cast<double>(state.iterations()));
+  const double iterations = kIterations * static_cast<double>(state.iterations());
+  state.counters["frames/s"] = frames * iterations / wall;
+  state.counters["ms/iter"] = 1e3 * wall / iterations;
+  state.counters["cpu ms/iter"] = 1e3 * cpu / iterations;
 }
 
 // Baseline: the same iteration with textbook log-space forward–backward (per-element log_add
@@ -114,8 +136,10 @@ void BM_BaumWelchTextbook(benchmark::State& state) {
   for (std::size_t k = 0; k < sequences; ++k) frames += static_cast<double>(p.sequences[k].rows());
   const Eigen::Index n = p.model.states();
   double seconds = 0.0;
+  double cpu = 0.0;
   for (auto _ : state) {
     GaussianEmission emission = p.model.emission();
+    const double cpu_start = process_cpu_seconds();
     const auto start = std::chrono::steady_clock::now();
     const VectorXd log_pi = p.model.log_initial();
     const MatrixXd log_A = p.model.log_transition();
@@ -137,10 +161,13 @@ void BM_BaumWelchTextbook(benchmark::State& state) {
     benchmark::DoNotOptimize(transition);
     benchmark::DoNotOptimize(emission.refit(all_frames, gamma, EmissionRefitOptions{}));
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    cpu += process_cpu_seconds() - cpu_start;
   }
   state.counters["frames/s"] = frames * static_cast<double>(state.iterations()) / seconds;
   state.counters["ms/iter (these frames)"] =
       1e3 * seconds / static_cast<double>(state.iterations());
+  state.counters["cpu ms/iter (these frames)"] =
+      1e3 * cpu / static_cast<double>(state.iterations());
 }
 
 template <ViterbiPath (*Decode)(const Eigen::Ref<const VectorXd>&,
@@ -182,7 +209,7 @@ BENCHMARK(BM_BaumWelch)
     ->Args({1, 2})
     ->Args({2, 1})
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->UseManualTime();
 BENCHMARK(BM_BaumWelchTextbook)
     ->Args({0, 7})
     ->Args({1, 5})

@@ -38,3 +38,13 @@ foreach(stage IN ITEMS io model decode vision render track segment cli)
       DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
+
+# The vectorised HMM kernels pick AVX-512, AVX2/FMA or plain Eigen code at run time; this runs
+# the kernel tests again on the portable path so CI covers it on any CPU.
+foreach(target IN ITEMS model_simd_kernels_test model_hmm_kernels_test model_gaussian_hmm_test)
+  if(TARGET ${target})
+    add_test(NAME ${target}_portable COMMAND ${target})
+    set_tests_properties(${target}_portable PROPERTIES
+      ENVIRONMENT "DUET_SIMD=portable;DUET_DATA=${DUET_TEST_DATA}" LABELS "unit;model")
+  endif()
+endforeach()

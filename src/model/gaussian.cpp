@@ -21,6 +21,19 @@ Eigen::MatrixXd regularised_covariance(const Eigen::Ref<const Eigen::MatrixXd>& 
     return diagonal.asDiagonal();
   }
   const Eigen::MatrixXd symmetric = 0.5 * (covariance + covariance.transpose());
+  // Fast exit without the eigen-decomposition: the largest eigenvalue is at most the trace (Σ is
+  // positive semi-definite when this succeeds), so if Σ − 2·max(floor, relative·trace)·I has a
+  // Cholesky factor every eigenvalue is above the floor and the matrix would be returned as it
+  // is anyway. The factor 2 leaves room for rounding in the factorisation.
+  if (d > 0) {
+    const double trace = symmetric.trace();
+    const double bound = std::max(floor.eigenvalue_floor, floor.relative_floor * trace);
+    if (std::isfinite(trace) && trace > 0.0) {
+      Eigen::LLT<Eigen::MatrixXd> shifted(symmetric -
+                                          2.0 * bound * Eigen::MatrixXd::Identity(d, d));
+      if (shifted.info() == Eigen::Success) return symmetric;
+    }
+  }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(symmetric);
   Eigen::VectorXd values = solver.eigenvalues();
   const double largest = d > 0 ? values.maxCoeff() : 0.0;

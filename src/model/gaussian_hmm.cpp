@@ -119,8 +119,11 @@ Eigen::MatrixXd neighbourhood(const Eigen::MatrixXd& frames, Eigen::Index centre
   const Eigen::VectorXd distance = (frames.rowwise() - frames.row(centre)).rowwise().squaredNorm();
   std::vector<Eigen::Index> order(static_cast<std::size_t>(frames.rows()));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](Eigen::Index a, Eigen::Index b) { return distance(a) < distance(b); });
+  // Only the nearest `count` are needed; ties go to the earlier frame (as a stable sort would).
+  std::partial_sort(order.begin(), order.begin() + count, order.end(),
+                    [&](Eigen::Index a, Eigen::Index b) {
+                      return distance(a) < distance(b) || (distance(a) == distance(b) && a < b);
+                    });
   Eigen::MatrixXd out(count, frames.cols());
   for (Eigen::Index r = 0; r < count; ++r)
     out.row(r) = frames.row(order[static_cast<std::size_t>(r)]);
@@ -157,7 +160,11 @@ BaumWelchReport baum_welch(const std::vector<Eigen::MatrixXd>& sequences, Eigen:
 
   std::vector<ForwardBackwardResult> results(K);
   std::vector<ForwardBackwardWorkspace> workspaces(static_cast<std::size_t>(threads));
-  std::vector<Eigen::MatrixXd> log_b(static_cast<std::size_t>(threads));
+  // One log-emission buffer a worker, as long as the longest sequence, so no iteration allocates.
+  Eigen::Index longest = 0;
+  for (const Eigen::MatrixXd& seq : sequences) longest = std::max(longest, seq.rows());
+  std::vector<Eigen::MatrixXd> log_b(static_cast<std::size_t>(threads),
+                                     Eigen::MatrixXd(longest, n));
   Eigen::MatrixXd gamma(total, n);
   EmissionRefitOptions refit = options.refit;
   refit.threads = threads;
@@ -169,8 +176,7 @@ BaumWelchReport baum_welch(const std::vector<Eigen::MatrixXd>& sequences, Eigen:
     const Eigen::VectorXd log_pi = initial.array().log();
     const Eigen::MatrixXd log_A = transition.array().log();
     parallel_for(K, threads, [&](std::size_t k, int worker) {
-      Eigen::MatrixXd& lb = log_b[static_cast<std::size_t>(worker)];
-      lb.resize(sequences[k].rows(), n);
+      auto lb = log_b[static_cast<std::size_t>(worker)].topRows(sequences[k].rows());
       emission.log_likelihoods(sequences[k], lb);
       forward_backward(log_pi, log_A, lb, options.update_transitions, results[k],
                        workspaces[static_cast<std::size_t>(worker)]);
@@ -216,8 +222,12 @@ BaumWelchReport baum_welch(const std::vector<Eigen::MatrixXd>& sequences, Eigen:
         }
         std::vector<Eigen::Index> order(static_cast<std::size_t>(total));
         std::iota(order.begin(), order.end(), Eigen::Index{0});
-        std::stable_sort(order.begin(), order.end(),
-                         [&](Eigen::Index a, Eigen::Index b) { return fit(a) < fit(b); });
+        // Only the first lost.size() are used; ties go to the earlier frame, as a stable sort.
+        const std::size_t needed = std::min(order.size(), lost.size());
+        std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(needed),
+                          order.end(), [&](Eigen::Index a, Eigen::Index b) {
+                            return fit(a) < fit(b) || (fit(a) == fit(b) && a < b);
+                          });
         const Eigen::Index neighbours =
             std::min<Eigen::Index>(total, std::max<Eigen::Index>(10, 2 * emission.dims()));
         for (std::size_t l = 0; l < lost.size(); ++l) {

@@ -2,12 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "duet/io/error.hpp"
 #include "duet/model/log_space.hpp"
+#include "simd_kernels.hpp"
 
 namespace duet {
 namespace {
@@ -26,6 +29,15 @@ void check_shapes(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
   if (log_B.cols() != n) throw DimensionError("HMM emission columns (states)", n, log_B.cols());
 }
 
+// States padded to a multiple of 8 for the vectorised kernels (pad rows and columns are zero).
+Eigen::Index padded(Eigen::Index n) { return (n + 7) / 8 * 8; }
+
+// Grows `m` to rows × at least `cols` without shrinking, so sequences of different lengths reuse
+// one buffer (kernels use leftCols(T)).
+void ensure(Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols) {
+  if (m.rows() != rows || m.cols() < cols) m.resize(rows, cols);
+}
+
 // Scaled forward recursion (Rabiner 1989 §V.A) in probability space: α̂_t sums to 1 and
 // log P(o_t | o_<t) = log c_t + shift_t. Returns false when a scale factor underflows (the
 // caller then uses the log-space recursion) or a frame is impossible under every state.
@@ -34,39 +46,64 @@ bool scaled_forward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
                     const Eigen::Ref<const Eigen::MatrixXd>& log_B, ForwardBackwardWorkspace& ws) {
   const Eigen::Index T = log_B.rows();
   const Eigen::Index n = log_pi.size();
-  ws.shift = log_B.rowwise().maxCoeff();
+  const Eigen::Index np = padded(n);
+  ws.shift.resize(T);
+  simd::row_max(log_B.data(), T, n, log_B.outerStride(), ws.shift.data());
   if (!ws.shift.allFinite()) return false;
-  ws.transition = log_A.array().exp();
-  ws.emission = (log_B.colwise() - ws.shift).array().exp().matrix().transpose();
-  ws.alpha.resize(n, T);
+  // Training calls this once per sequence with the same log_A: comparing costs far less than
+  // the n² exponentials.
+  if (ws.log_transition.rows() != n || ws.log_transition.cols() != n ||
+      ws.log_transition != log_A) {
+    ws.log_transition = log_A;
+    ws.transition.setZero(np, np);
+    ws.transition.topLeftCorner(n, n) = log_A.array().exp();
+    ws.transition_t = ws.transition.transpose();
+  }
+  // Frames become columns (contiguous states) for the recursions; pad rows stay zero.
+  ensure(ws.emission, np, T);
+  simd::exp_shifted_transposed(log_B.data(), T, n, log_B.outerStride(), ws.shift.data(),
+                               ws.emission.data(), np);
+  if (np > n) ws.emission.bottomLeftCorner(np - n, T).setZero();
+  ensure(ws.alpha, np, T);
   ws.scale.resize(T);
+  double* alpha = ws.alpha.data();
+  const double* emission = ws.emission.data();
   for (Eigen::Index t = 0; t < T; ++t) {
+    Eigen::Map<Eigen::VectorXd> a(alpha + t * np, np);
+    const Eigen::Map<const Eigen::VectorXd> e(emission + t * np, np);
     if (t == 0) {
-      ws.alpha.col(0) = log_pi.array().exp() * ws.emission.col(0).array();
+      a.setZero();
+      a.head(n) = log_pi.array().exp() * e.head(n).array();
     } else {
-      ws.alpha.col(t).noalias() = ws.transition.transpose() * ws.alpha.col(t - 1);
-      ws.alpha.col(t).array() *= ws.emission.col(t).array();
+      // α̃_t = (Aᵀ α̂_{t−1}) ∘ b̃_t: the columns of Aᵀ are the rows of A, so the product is a
+      // sum of contiguous columns (simd::matvec_times).
+      ws.scale(t) = simd::matvec_times(ws.transition_t.data(), np, n, np, alpha + (t - 1) * np,
+                                       emission + t * np, alpha + t * np);
     }
-    const double c = ws.alpha.col(t).sum();
+    const double c = t == 0 ? a.sum() : ws.scale(t);
     if (!(c > kSmallestScale) || !std::isfinite(c)) return false;
     ws.scale(t) = c;
-    ws.alpha.col(t) /= c;
+    a *= 1.0 / c;
   }
   return true;
 }
 
 // Scaled backward recursion with the forward pass's scale factors. Overwrites ws.emission
 // column t with v_t = b̃_t ∘ β̂_t / c_t, the vector both β̂_{t−1} = A v_t and Σξ need.
-bool scaled_backward(ForwardBackwardWorkspace& ws) {
-  const Eigen::Index n = ws.alpha.rows();
-  const Eigen::Index T = ws.alpha.cols();
-  ws.beta.resize(n, T);
-  ws.beta.col(T - 1).setOnes();
+bool scaled_backward(Eigen::Index n, Eigen::Index T, ForwardBackwardWorkspace& ws) {
+  const Eigen::Index np = padded(n);
+  ensure(ws.beta, np, T);
+  ws.beta.col(T - 1).setZero();
+  ws.beta.col(T - 1).head(n).setOnes();
+  double* beta = ws.beta.data();
+  double* emission = ws.emission.data();
   for (Eigen::Index t = T - 1; t >= 1; --t) {
-    ws.emission.col(t).array() *= ws.beta.col(t).array() / ws.scale(t);
-    ws.beta.col(t - 1).noalias() = ws.transition * ws.emission.col(t);
+    Eigen::Map<Eigen::VectorXd> v(emission + t * np, np);
+    v.array() *= Eigen::Map<const Eigen::VectorXd>(beta + t * np, np).array() * (1.0 / ws.scale(t));
+    simd::matvec(ws.transition.data(), np, n, np, emission + t * np, beta + (t - 1) * np);
   }
-  return ws.beta.allFinite();
+  // β̂ ≥ 0, so its sum is finite exactly when every entry is (and this is vectorised).
+  return std::isfinite(ws.beta.leftCols(T).sum());
 }
 
 void step_log_likelihoods(const ForwardBackwardWorkspace& ws, ForwardBackwardResult& result) {
@@ -139,22 +176,33 @@ void forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
   const Eigen::Index T = log_B.rows();
   const Eigen::Index n = log_pi.size();
   if (T == 0) throw NumericalError("forward-backward: the sequence has no frames");
-  if (!scaled_forward(log_pi, log_A, log_B, ws) || !scaled_backward(ws)) {
+  if (!scaled_forward(log_pi, log_A, log_B, ws) || !scaled_backward(n, T, ws)) {
     result = textbook::forward_backward(log_pi, log_A, log_B, transition_counts);
     return;
   }
+  const Eigen::Index np = padded(n);
   result.used_log_space = false;
   step_log_likelihoods(ws, result);
-  result.gamma = (ws.alpha.array() * ws.beta.array()).matrix().transpose();
-  // γ rows sum to 1 in exact arithmetic; renormalising removes the rounding drift.
-  result.gamma.array().colwise() /= result.gamma.rowwise().sum().array();
+  // γ_t ∝ α̂_t ∘ β̂_t, formed in place of β̂ (no longer needed) with frames as columns; each
+  // column sums to 1 in exact arithmetic and is renormalised to remove the rounding drift.
+  double* beta = ws.beta.data();
+  const double* alpha = ws.alpha.data();
+  for (Eigen::Index t = 0; t < T; ++t) {
+    Eigen::Map<Eigen::ArrayXd> g(beta + t * np, n);
+    g *= Eigen::Map<const Eigen::ArrayXd>(alpha + t * np, n);
+    g *= 1.0 / g.sum();
+  }
+  result.gamma.resize(T, n);
+  simd::transpose(beta, n, T, np, result.gamma.data(), T);
   if (transition_counts) {
     result.transition_counts.resize(n, n);
     if (T > 1) {
       // Σ_t ξ_t(i, j) = A(i, j) Σ_t α̂_t(i) v_{t+1}(j): one matrix product over all frames.
-      result.transition_counts.noalias() =
-          ws.alpha.leftCols(T - 1) * ws.emission.rightCols(T - 1).transpose();
-      result.transition_counts.array() *= ws.transition.array();
+      ws.counts.setZero(np, n);
+      simd::outer_accumulate(ws.alpha.data(), np, ws.emission.data() + np, 1, np, np, n, T - 1,
+                             ws.counts.data(), np);
+      result.transition_counts =
+          ws.counts.topRows(n).cwiseProduct(ws.transition.topLeftCorner(n, n));
     } else {
       result.transition_counts.setZero();
     }
@@ -195,7 +243,8 @@ Eigen::MatrixXd forward_log_alpha(const Eigen::Ref<const Eigen::VectorXd>& log_p
     return textbook_log_alpha(log_pi, log_A, log_B);
   }
   // log α_t = log α̂_t + Σ_{s ≤ t} log P(o_s | o_<s).
-  Eigen::MatrixXd log_alpha = ws.alpha.array().log().matrix().transpose();
+  Eigen::MatrixXd log_alpha =
+      ws.alpha.topLeftCorner(log_pi.size(), T).array().log().matrix().transpose();
   double cumulative = 0.0;
   for (Eigen::Index t = 0; t < T; ++t) {
     cumulative += std::log(ws.scale(t)) + ws.shift(t);
@@ -213,11 +262,11 @@ Eigen::MatrixXd backward_log_beta(const Eigen::Ref<const Eigen::MatrixXd>& log_A
       Eigen::VectorXd::Constant(n, -std::log(static_cast<double>(std::max<Eigen::Index>(n, 1))));
   check_shapes(log_pi, log_A, log_B);
   ForwardBackwardWorkspace ws;
-  if (T == 0 || !scaled_forward(log_pi, log_A, log_B, ws) || !scaled_backward(ws)) {
+  if (T == 0 || !scaled_forward(log_pi, log_A, log_B, ws) || !scaled_backward(n, T, ws)) {
     return textbook_log_beta(log_A, log_B);
   }
   // log β_t = log β̂_t + Σ_{s > t} log P(o_s | o_<s).
-  Eigen::MatrixXd log_beta = ws.beta.array().log().matrix().transpose();
+  Eigen::MatrixXd log_beta = ws.beta.topLeftCorner(n, T).array().log().matrix().transpose();
   double cumulative = 0.0;
   for (Eigen::Index t = T - 1; t >= 0; --t) {
     log_beta.row(t).array() += cumulative;
@@ -284,10 +333,32 @@ ViterbiPath viterbi(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
   path.states = Eigen::VectorXi::Zero(T);
   if (T == 0) return path;
   const Eigen::MatrixXd log_b = log_B.transpose();  // column t = frame t, contiguous
+  // Row i of log_A as a contiguous column, so that the step is a sum of columns.
+  const Eigen::MatrixXd log_A_t = log_A.transpose();
+  const Eigen::VectorXd row_max = log_A.rowwise().maxCoeff();
   Eigen::MatrixXd delta(n, T);
   delta.col(0) = log_pi + log_b.col(0);
+  std::vector<Eigen::Index> live;
+  live.reserve(static_cast<std::size_t>(n));
   for (Eigen::Index t = 1; t < T; ++t) {
-    viterbi_step_scores(delta.col(t - 1), log_A, log_b.col(t), delta.col(t));
+    const auto previous = delta.col(t - 1);
+    Eigen::Index leader = 0;
+    const double best_previous = previous.maxCoeff(&leader);
+    // Exact pruning: every score of frame t is at least δ_{t−1}(leader) + min_j log A(leader, j),
+    // so a state i with δ_{t−1}(i) + max_j log A(i, j) strictly below that bound can never be
+    // the (first) arg max of any state; leaving it out changes neither scores nor ties.
+    const double bound = best_previous + log_A.row(leader).minCoeff();
+    live.clear();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!(previous(i) + row_max(i) < bound)) live.push_back(i);
+    }
+    auto out = delta.col(t);
+    out = log_A_t.col(live.front()).array() + previous(live.front());
+    for (std::size_t k = 1; k < live.size(); ++k) {
+      const Eigen::Index i = live[k];
+      out = out.cwiseMax((log_A_t.col(i).array() + previous(i)).matrix());
+    }
+    out += log_b.col(t);
   }
   Eigen::Index state = first_max_index(delta.col(T - 1));
   path.log_score = delta(state, T - 1);

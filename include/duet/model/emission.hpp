@@ -77,8 +77,18 @@ class GaussianEmission final : public Emission {
   Eigen::VectorXd sample(Eigen::Index j, std::mt19937_64& rng) const;
 
  private:
+  // Recomputes the whitening of state j (or of every state) after states_ changed.
+  void whiten(Eigen::Index j);
+  void whiten_all();
+
   std::vector<Gaussian> states_;
   CovarianceType type_ = CovarianceType::Full;
+  // Derived from states_, for log_likelihoods: column j holds W_j = L_j⁻¹ (d × d, row-major),
+  // c_j = W_j μ_j and log_norm_j = −½(d log 2π + log|Σ_j|), so log b_j(o) = log_norm_j −
+  // ½‖W_j o − c_j‖² is one pass over the frames per state.
+  Eigen::MatrixXd whitening_;       // d·d × n
+  Eigen::MatrixXd whitened_means_;  // d × n
+  Eigen::VectorXd log_norms_;       // n
 };
 
 }  // namespace duet

@@ -15,14 +15,18 @@ namespace duet {
 // Entries may be −∞ (impossible); NaN is a programmer error.
 
 /// Scratch space of forward_backward, reusable across calls so that repeated training
-/// iterations do not allocate. Contents are private to the kernel (column t is frame t).
+/// iterations do not allocate (buffers only grow). Contents are private to the kernel: states
+/// are padded to a multiple of 8 rows (zeros) for the vectorised loops, column t is frame t.
 struct ForwardBackwardWorkspace {
-  Eigen::MatrixXd transition;  // A = exp(log_A)
-  Eigen::MatrixXd emission;    // n × T, b̃_t = exp(log_B(t, ·) − max_j log_B(t, j))
-  Eigen::MatrixXd alpha;       // n × T, scaled α̂_t (sums to 1)
-  Eigen::MatrixXd beta;        // n × T, scaled β̂_t
-  Eigen::VectorXd shift;       // T, max_j log_B(t, j)
-  Eigen::VectorXd scale;       // T, c_t = Σ_j α̃_t(j)
+  Eigen::MatrixXd log_transition;  // the log_A that `transition` was made from (reused if equal)
+  Eigen::MatrixXd transition;      // padded A = exp(log_A)
+  Eigen::MatrixXd transition_t;    // padded Aᵀ (row i of A contiguous, for the forward step)
+  Eigen::MatrixXd emission;        // padded × T, b̃_t = exp(log_B(t, ·) − max_j log_B(t, j))
+  Eigen::MatrixXd alpha;           // padded × T, scaled α̂_t (sums to 1)
+  Eigen::MatrixXd beta;            // padded × T, scaled β̂_t (then γ_t, frames as columns)
+  Eigen::MatrixXd counts;          // padded × n, Σ_t α̂_t v_{t+1}ᵀ before the product with A
+  Eigen::VectorXd shift;           // T, max_j log_B(t, j)
+  Eigen::VectorXd scale;           // T, c_t = Σ_j α̃_t(j)
 };
 
 /// What forward_backward returns for one sequence.
