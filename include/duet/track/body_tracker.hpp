@@ -64,8 +64,14 @@ struct BodyTrackerOptions {
   /// the silhouette) costs nothing and the track drifts in depth; this term asks the reverse.
   /// 0 gives the thesis's weight exactly.
   double coverage_weight = 1.0;
-  /// Factor of the HMM state's −log-density (Mahalanobis² / 2) in the energy; 0 = no prior term.
-  double prior_weight = 0.02;
+  /// Factor of the HMM state's −log-density (Mahalanobis² / 2) in the energy; 0 = no prior term
+  /// (the default, beyond SPEC: the HMM still moves the particles through predict()). The states
+  /// are fitted to a few dozen training frames each and are far narrower than a new performance
+  /// of the same motion (some axes 12–30 units against the 134–311 the eigenspace spans), so a
+  /// held-out pose lies 10+ σ from every state (Mahalanobis² 300–660 at the bottom of the
+  /// demo's squat) and even a weight of 0.002 lets the term outweigh the image: the track keeps
+  /// a standing state's pose and slides it away from the camera instead (issue #5; README).
+  double prior_weight = 0.0;
   /// Between frames the coefficients move this fraction of the way to the successor state's
   /// mean (the HMM prior of SPEC §5); 0 switches the pull off.
   double prior_pull = 0.3;
