@@ -106,6 +106,14 @@ void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags, bool states_
                    "model coordinates: room, or B relative to A's body at each frame")
       ->check(CLI::IsMember({"room", "relative"}))
       ->capture_default_str();
+  command
+      ->add_option("--heading-frames", flags.heading_frames,
+                   "relative frame: A's heading is its mean facing over this many frames (causal)")
+      ->capture_default_str();
+  command
+      ->add_option("--transition-floor", flags.transition_floor,
+                   "raise every transition probability to at least this after each EM step")
+      ->capture_default_str();
   command->add_option("--covariance", flags.covariance, "state covariance")
       ->check(CLI::IsMember({"full", "diag"}))
       ->capture_default_str();
@@ -129,6 +137,13 @@ DualHmmOptions to_options(const DualTrainFlags& flags, std::vector<std::string>&
   if (flags.iterations < 1) {
     problems.push_back(fmt::format("--iterations must be ≥ 1, got {}", flags.iterations));
   }
+  if (flags.heading_frames < 1) {
+    problems.push_back(fmt::format("--heading-frames must be ≥ 1, got {}", flags.heading_frames));
+  }
+  if (!(flags.transition_floor >= 0.0 && flags.transition_floor < 1.0)) {
+    problems.push_back(
+        fmt::format("--transition-floor must be in [0, 1), got {}", flags.transition_floor));
+  }
   if (!(flags.tolerance >= 0.0)) {
     problems.push_back(fmt::format("--tol must be ≥ 0, got {}", flags.tolerance));
   }
@@ -138,11 +153,13 @@ DualHmmOptions to_options(const DualTrainFlags& flags, std::vector<std::string>&
       flags.covariance == "diag" ? CovarianceType::Diagonal : CovarianceType::Full;
   options.hmm.baum_welch.max_iterations = flags.iterations;
   options.hmm.baum_welch.tolerance = flags.tolerance;
+  options.hmm.baum_welch.transition_floor = flags.transition_floor;
   options.hmm.baum_welch.seed = flags.seed;
   options.eigenspace.energy = flags.energy;
   if (flags.dims > 0) options.eigenspace.dims = flags.dims;
   options.pooled_eigenspace = !flags.separate_eigenspaces;
   options.frame = parse_response_frame(flags.frame);
+  options.body_frame.heading_frames = flags.heading_frames;
   return options;
 }
 

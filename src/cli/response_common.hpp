@@ -53,9 +53,14 @@ struct DualTrainFlags {
   int iterations = 50;
   double tolerance = 1e-5;
   bool separate_eigenspaces = false;
+  int heading_frames = 1;  // relative frame: A's heading averaged over this many frames
+  // Least transition probability after each M-step. 0 is exact EM, whose zeros trap a new
+  // repetition (on the CMU squats even λ_B's own Viterbi of the true B stayed in one state).
+  double transition_floor = 0.0;
 };
 /// Adds --states (required when `states_required`), --energy | --dims, --seed, --frame,
-/// --covariance, --iterations, --tol, --separate-eigenspaces.
+/// --heading-frames, --transition-floor, --covariance, --iterations, --tol,
+/// --separate-eigenspaces.
 void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags, bool states_required);
 /// The library options; appends what is wrong to `problems`.
 DualHmmOptions to_options(const DualTrainFlags& flags, std::vector<std::string>& problems);

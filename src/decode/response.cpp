@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "duet/io/error.hpp"
@@ -43,7 +44,7 @@ ResponseStream::ResponseStream(const DualHmm& model, const ResponseOptions& opti
       smoother_(options.smoothing) {
   one_frame_.point_names = model.parts().point_names_a;
   one_frame_.fps = model.parts().fps;
-  one_frame_.positions_mm.resize(1, 3 * static_cast<Eigen::Index>(one_frame_.point_names.size()));
+  one_frame_.positions_mm.resize(0, 3 * static_cast<Eigen::Index>(one_frame_.point_names.size()));
   emission_row_.resize(1, model.states());
 }
 
@@ -61,9 +62,19 @@ std::vector<GeneratedFrame> ResponseStream::push(
       throw NumericalError(fmt::format("respond: A frame {} point '{}' {} is not finite", pushed_,
                                        p.point_names_a[static_cast<std::size_t>(c / 3)],
                                        "xyz"[c % 3]));
-  one_frame_.positions_mm.row(0) = a_pose_mm.transpose();
+  // The relative frame's heading looks back over heading_frames frames (this one included):
+  // keep that many of A's latest frames, oldest first.
+  const Eigen::Index history =
+      p.frame == ResponseFrame::Relative ? std::max(1, p.body_frame.heading_frames) : 1;
+  Eigen::MatrixXd& recent = one_frame_.positions_mm;
+  if (recent.rows() < std::min<Eigen::Index>(history, pushed_ + 1)) {
+    recent.conservativeResize(recent.rows() + 1, Eigen::NoChange);
+  } else if (recent.rows() > 1) {
+    recent.topRows(recent.rows() - 1) = recent.bottomRows(recent.rows() - 1).eval();
+  }
+  recent.row(recent.rows() - 1) = a_pose_mm.transpose();
   SceneTransform tr;
-  const Eigen::VectorXd in_model = model_->a_in_model_frame(one_frame_, 0, &tr);
+  const Eigen::VectorXd in_model = model_->a_in_model_frame(one_frame_, recent.rows() - 1, &tr);
   const Eigen::VectorXd reduced = p.eigenspace_a.project(in_model);
   p.emission_a.log_likelihoods(reduced.transpose(), emission_row_);
   a_reduced_.push_back(reduced);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -20,11 +21,39 @@ std::string to_string(ResponseFrame frame) {
   return frame == ResponseFrame::Room ? "room" : "relative";
 }
 
-SceneTransform body_from_room(const MotionClip& a, Eigen::Index frame, const BodyFrameSpec& spec) {
+namespace {
+SceneTransform one_frame_transform(const MotionClip& a, Eigen::Index frame,
+                                   const BodyFrameSpec& spec) {
   const MotionClip one = slice_frames(a, frame, 1);
   if (spec.root.empty() && spec.left.empty() && spec.right.empty())
     return normalising_transform(one);
   return normalising_transform(one, spec.root, spec.left, spec.right);
+}
+}  // namespace
+
+SceneTransform body_from_room(const MotionClip& a, Eigen::Index frame, const BodyFrameSpec& spec) {
+  if (spec.heading_frames < 1)
+    throw InvalidArgument(
+        fmt::format("body frame: heading_frames must be ≥ 1, got {}", spec.heading_frames));
+  const SceneTransform current = one_frame_transform(a, frame, spec);
+  if (spec.heading_frames == 1) return current;
+  // Each transform is a turn about Y by −heading, so its inverse maps +Z to that frame's facing.
+  Eigen::Vector3d facing = Eigen::Vector3d::Zero();
+  for (Eigen::Index f = std::max<Eigen::Index>(0, frame - spec.heading_frames + 1); f <= frame; ++f)
+    facing += one_frame_transform(a, f, spec).rotation.transpose().col(2);
+  if (std::hypot(facing.x(), facing.z()) < 1e-9)
+    throw NumericalError(fmt::format(
+        "body frame: A's facing directions over frames {}..{} cancel out; no mean heading",
+        std::max<Eigen::Index>(0, frame - spec.heading_frames + 1), frame));
+  const double heading = std::atan2(facing.x(), facing.z());
+  // The root on the ground, from this frame's transform (translation = −(R root) on x, z).
+  Eigen::Vector3d root_ground = -(current.rotation.transpose() * current.translation_mm);
+  root_ground.y() = 0.0;
+  SceneTransform out;
+  out.rotation = Eigen::AngleAxisd(-heading, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  out.translation_mm = -(out.rotation * root_ground);
+  out.translation_mm.y() = 0.0;
+  return out;
 }
 
 Eigen::VectorXd transformed_pose(const Eigen::Ref<const Eigen::VectorXd>& pose,
@@ -35,7 +64,12 @@ Eigen::VectorXd transformed_pose(const Eigen::Ref<const Eigen::VectorXd>& pose,
   return out;
 }
 
-void validate(const DualHmmOptions& options) { validate(options.hmm); }
+void validate(const DualHmmOptions& options) {
+  validate(options.hmm);
+  if (options.body_frame.heading_frames < 1)
+    throw InvalidArgument(fmt::format("dual HMM: body frame heading_frames must be ≥ 1, got {}",
+                                      options.body_frame.heading_frames));
+}
 
 namespace {
 
@@ -324,7 +358,8 @@ nlohmann::json DualHmm::to_json() const {
       {"body_frame",
        {{"root", p_.body_frame.root},
         {"left", p_.body_frame.left},
-        {"right", p_.body_frame.right}}},
+        {"right", p_.body_frame.right},
+        {"heading_frames", p_.body_frame.heading_frames}}},
       {"pooled_eigenspace", p_.pooled_eigenspace},
       {"eigenspace_a", p_.eigenspace_a.to_json()},
       {"initial", vector_to_json(p_.initial)},
@@ -352,7 +387,11 @@ DualHmm DualHmm::from_json(const nlohmann::json& j, const std::string& source) {
     p.frame = parse_response_frame(at(j, "frame", w, source).get<std::string>());
     const auto& bf = at(j, "body_frame", w, source);
     p.body_frame = {bf.at("root").get<std::string>(), bf.at("left").get<std::string>(),
-                    bf.at("right").get<std::string>()};
+                    bf.at("right").get<std::string>(),
+                    // Files written before the option have the per-frame heading.
+                    bf.contains("heading_frames") ? bf.at("heading_frames").get<int>() : 1};
+    if (p.body_frame.heading_frames < 1)
+      throw ParseError(source, {}, "'dual.body_frame.heading_frames' ≥ 1");
     p.pooled_eigenspace = at(j, "pooled_eigenspace", w, source).get<bool>();
     p.eigenspace_a = Eigenspace::from_json(at(j, "eigenspace_a", w, source), source);
     p.eigenspace_b = p.pooled_eigenspace

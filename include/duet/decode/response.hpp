@@ -75,6 +75,7 @@ class ResponseStream {
   std::deque<Eigen::Index> items_;
   Eigen::Index pushed_ = 0;
   Eigen::Index smoothed_ = 0;
+  // A's latest frames (the last one, or heading_frames of them in the relative frame).
   MotionClip one_frame_;
   Eigen::MatrixXd emission_row_;
 };

@@ -28,13 +28,22 @@ std::string to_string(ResponseFrame frame);
 
 /// A's root point and two points across A's body that define its heading (as
 /// normalising_transform). All empty: chosen from the point names clip_ops knows.
+/// `heading_frames` (≥ 1): the heading is the mean facing direction (unit vectors on the ground,
+/// summed) over this frame and the `heading_frames − 1` before it — causal, so streaming and
+/// batch agree. 1 is SPEC's per-frame heading; more steadies a heading taken from points that
+/// twist or are mis-tracked (hhi's shoulders swing by 5–23° s.d. within one handshake, which
+/// throws a partner 1 m away sideways by 100–400 mm). Cost: heading_frames one-frame transforms
+/// per frame (a stream keeps that many of A's frames).
 struct BodyFrameSpec {
   std::string root, left, right;
+  int heading_frames = 1;
 };
 
 /// The transform taking room coordinates to A's body frame at frame `frame` of `a` (the Relative
-/// setting), computed from that one frame's root/left/right points.
-/// Throws InvalidArgument (unknown points) or NumericalError (points missing or aligned).
+/// setting): the root of that frame on the vertical axis, the heading averaged over frames
+/// [frame − heading_frames + 1, frame] (those that exist).
+/// Throws InvalidArgument (unknown points, heading_frames < 1) or NumericalError (points missing
+/// or aligned).
 SceneTransform body_from_room(const MotionClip& a, Eigen::Index frame, const BodyFrameSpec& spec);
 /// Applies a transform to one pose vector (3P, mm).
 Eigen::VectorXd transformed_pose(const Eigen::Ref<const Eigen::VectorXd>& pose,
