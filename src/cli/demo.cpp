@@ -418,8 +418,10 @@ void run(const DemoArgs& args) {
   scene.fps = kFps;
   scene.people.push_back({"A (tracked)", "#c84646", a_tracked, std::nullopt});
   scene.people.push_back({"B (generated, live)", "#3c6ec8", vertex_clip_of(b_live), std::nullopt});
-  scene.errors.push_back({"tracking error A (mm)", to_vector(tracking_error)});
+  // The curve colours follow the series order (blue, red, …): B's error first so each person's
+  // curve has that person's colour.
   scene.errors.push_back({"response error B, live windowed (mm)", to_vector(err_live)});
+  scene.errors.push_back({"tracking error A (mm)", to_vector(tracking_error)});
   write_viewer_page((out / "viewer.html").string(), scene);
 
   // 6. The report.
