@@ -3,8 +3,11 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdio>
 #include <iostream>
+
+#include "duet/io/error.hpp"
 
 namespace duet::cli {
 
@@ -70,14 +73,6 @@ ProgressBar::~ProgressBar() {
   if (tty_ && last_printed_ >= 0 && !finished_) fmt::print(stderr, "\n");
 }
 
-}  // namespace duet::cli
-
-#include <cctype>
-
-#include "duet/io/error.hpp"  // parse_integer_list
-
-namespace duet::cli {
-
 std::vector<long> parse_integer_list(const std::string& text, const std::string& option,
                                      long min_value) {
   if (text.empty()) {
@@ -123,6 +118,11 @@ std::vector<long> parse_integer_list(const std::string& text, const std::string&
     problems.emplace_back(e.what());
     return {};
   }
+}
+
+FolderGuard::~FolderGuard() {
+  std::error_code ignored;
+  if (!keep && !path.empty()) std::filesystem::remove_all(path, ignored);
 }
 
 }  // namespace duet::cli

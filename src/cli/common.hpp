@@ -7,6 +7,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "duet/io/motion_file.hpp"
 
@@ -45,11 +46,16 @@ class ProgressBar {
   bool finished_ = false;
 };
 
-}  // namespace duet::cli
-
-#include <vector>  // parse_integer_list
-
-namespace duet::cli {
+/// A folder an output is assembled in before it is renamed into place: removed on
+/// destruction (a failed command leaves nothing) unless `keep` was set after the rename.
+struct FolderGuard {
+  std::filesystem::path path;
+  bool keep = false;
+  FolderGuard() = default;
+  FolderGuard(const FolderGuard&) = delete;
+  FolderGuard& operator=(const FolderGuard&) = delete;
+  ~FolderGuard();
+};
 
 /// Parses a comma-separated list of integers such as `--split 46,97,133` or
 /// `--states-per-part 15,11,19` (SPEC §8). Every field must be a whole integer ≥ `min_value`.

@@ -81,16 +81,6 @@ std::pair<std::string, std::string> split_pair(const std::string& text,
   return {text.substr(0, comma), text.substr(comma + 1)};
 }
 
-// Removes a temporary output folder unless released.
-struct FolderGuard {
-  fs::path path;
-  bool keep = false;
-  ~FolderGuard() {
-    std::error_code ignored;
-    if (!keep && !path.empty()) fs::remove_all(path, ignored);
-  }
-};
-
 void write_text_file(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;

@@ -93,16 +93,6 @@ void validate(const SynthArgs& args) {
   if (!problems.empty()) throw InvalidArgument("synth" + problems);
 }
 
-// Removes a temporary output folder unless released.
-struct FolderGuard {
-  fs::path path;
-  bool keep = false;
-  ~FolderGuard() {
-    std::error_code ignored;
-    if (!keep && !path.empty()) fs::remove_all(path, ignored);
-  }
-};
-
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
