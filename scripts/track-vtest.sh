@@ -15,5 +15,5 @@ for t in 18_01 19_01 22_14 23_14; do inputs+=("$data/cmu/$t.bvh"); done
   --out "$out/model.json"
 "$duet" track --video "$data/video/vtest.avi" \
   --camera "$data/calib/pets2009_view001/View_001.xml" --model "$out/model.json" \
-  --background median --roi 215,195,110,135 --max-frames 30 --threads 2 \
+  --background median --roi 215,195,110,135 --follow 0.35 --max-frames 30 --threads 2 \
   --overlay "$out/overlay.avi" --json --out "$out/pedestrian.csv"

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "duet/io/error.hpp"
+#include "duet/track/follow_region.hpp"
 
 namespace duet::cli {
 
@@ -47,14 +48,7 @@ LiveLoop::LiveLoop(LiveLoopParts parts)
 }
 
 cv::Rect LiveLoop::roi_around(const std::vector<TruncatedCone>& cones) const {
-  const cv::Mat outline = compositor_.renderer().silhouette(cones);
-  const cv::Rect box = cv::boundingRect(outline);
-  if (box.area() == 0) return cv::Rect(0, 0, parts_.camera.width, parts_.camera.height);
-  const int grow_x = std::max(12, static_cast<int>(parts_.roi_margin * box.width));
-  const int grow_y = std::max(12, static_cast<int>(parts_.roi_margin * box.height));
-  const cv::Rect grown(box.x - grow_x, box.y - grow_y, box.width + 2 * grow_x,
-                       box.height + 2 * grow_y);
-  return grown & cv::Rect(0, 0, parts_.camera.width, parts_.camera.height);
+  return follow_region(compositor_.renderer(), cones, parts_.roi_margin);
 }
 
 void LiveLoop::initialise(const cv::Mat& first_frame, double x_mm, double z_mm,
@@ -71,8 +65,7 @@ void LiveLoop::initialise(const cv::Mat& first_frame, double x_mm, double z_mm,
   const cv::Rect box = corners.empty() ? image : (cv::boundingRect(corners) & image);
   cv::Mat full;
   parts_.background->silhouette(first_frame, full);
-  cv::Mat mask = cv::Mat::zeros(full.size(), CV_8U);
-  if (box.area() > 0) full(box).copyTo(mask(box));
+  const cv::Mat mask = keep_region(full, box);
   BodyState start = parts_.tracker->state_from_silhouette(make_observation(first_frame, mask));
   start.x_mm = x_mm;
   start.z_mm = z_mm;
@@ -90,8 +83,7 @@ std::vector<LiveFrame> LiveLoop::push(const cv::Mat& frame) {
   cv::Mat full;
   parts_.background->silhouette(frame, full);
   p.out.roi = next_roi_.area() > 0 ? next_roi_ : cv::Rect(0, 0, frame.cols, frame.rows);
-  p.mask = cv::Mat::zeros(full.size(), CV_8U);
-  full(p.out.roi).copyTo(p.mask(p.out.roi));
+  p.mask = keep_region(full, p.out.roi);
   p.out.times.silhouette_ms = ms_since(start);
 
   start = Clock::now();

@@ -8,7 +8,8 @@
 // every frame is tracked. Silhouettes: from a folder, white on black (> 127 is person); from a
 // video or a folder of frames, by background subtraction (Horprasert by default, trained on a
 // temporal median of frames spread over the footage unless --background names background-only
-// footage). --roi keeps the silhouette inside one rectangle (one pedestrian).
+// footage). --roi keeps the silhouette inside one rectangle (one pedestrian); --follow moves that
+// rectangle with the estimate from frame to frame (follow_region.hpp).
 #include <fmt/format.h>
 
 #include <chrono>
@@ -26,6 +27,7 @@
 #include "duet/model/motion_model.hpp"
 #include "duet/render/body_renderer.hpp"
 #include "duet/track/body_tracker.hpp"
+#include "duet/track/follow_region.hpp"
 #include "duet/vision/background.hpp"
 #include "duet/vision/camera.hpp"
 #include "duet/vision/video_io.hpp"
@@ -46,6 +48,7 @@ struct TrackArgs {
   int threads = 0;
   std::uint64_t seed = 1;
   std::string roi;
+  double follow = -1.0;  // < 0: off
   std::string init;
   std::string background = "median";
   std::string method = "horprasert";
@@ -99,6 +102,8 @@ void validate(const TrackArgs& a) {
   if (a.median_frames < 1)
     problems += fmt::format("; --median-frames must be ≥ 1, got {}", a.median_frames);
   std::vector<double> v;
+  if (a.follow != -1.0 && !(a.follow >= 0.0 && a.follow <= 10.0))
+    problems += fmt::format("; --follow wants a margin in [0, 10], got {}", a.follow);
   if (!a.roi.empty() && (!parse_numbers(a.roi, 4, v) || v[2] <= 0 || v[3] <= 0))
     problems += fmt::format("; --roi wants x,y,w,h in pixels (w, h > 0), got '{}'", a.roi);
   if (!a.init.empty() && !parse_numbers(a.init, 3, v))
@@ -230,11 +235,7 @@ void run(const TrackArgs& a) {
   while ((a.max_frames == 0 || static_cast<long>(poses.size()) < a.max_frames) &&
          source.read(frame)) {
     silhouettes.make(frame, mask);
-    if (roi.area() > 0) {
-      cv::Mat kept = cv::Mat::zeros(mask.size(), mask.type());
-      mask(roi).copyTo(kept(roi));
-      mask = kept;
-    }
+    if (roi.area() > 0) mask = keep_region(mask, roi);
     const bool frame_edges = a.edges == "frame" && a.silhouettes.empty();
     const TrackingObservation observation = make_observation(frame_edges ? frame : cv::Mat(), mask);
     if (poses.empty()) {
@@ -256,6 +257,10 @@ void run(const TrackArgs& a) {
     evaluations += tracked.report.evaluations;
     poses.push_back(tracked.pose_mm);
     vertices.push_back(tracked.vertices_mm);
+    if (a.follow >= 0.0) {
+      body_cones(tracked.vertices_mm, options.body_size, cones);
+      roi = follow_region(renderer, cones, a.follow);
+    }
     if (overlay.isOpened()) {
       canvas = frame.clone();
       body_cones(tracked.vertices_mm, options.body_size, cones);
@@ -331,6 +336,10 @@ void setup(CLI::App& root) {
                       "threads for the particles (0 = all cores; results do not change)");
   command->add_option("--seed", a->seed, "seed of the particle filter (default 1)");
   command->add_option("--roi", a->roi, "x,y,w,h: keep the silhouette inside this rectangle (px)");
+  command->add_option("--follow", a->follow,
+                      "MARGIN: from the second frame on, keep the silhouette inside the last "
+                      "estimate's outline grown by MARGIN × its size (e.g. 0.35; --roi is then the "
+                      "first frame's region)");
   command->add_option("--init", a->init,
                       "x,z,heading: start at this ground position (mm) and heading (degrees; 0 "
                       "faces +Z) instead of from the first silhouette");
