@@ -46,8 +46,8 @@ int run_command(const std::string& command, std::string* output = nullptr);
 }  // namespace duet::test
 
 /// Skips the test when the real data set is not present.
-#define DUET_REQUIRE_DATA(relative)                                                        \
-  do {                                                                                     \
-    if (!std::filesystem::exists(::duet::test::data_dir() / (relative)))                   \
+#define DUET_REQUIRE_DATA(relative)                                                       \
+  do {                                                                                    \
+    if (!std::filesystem::exists(::duet::test::data_dir() / (relative)))                  \
       GTEST_SKIP() << "real data not found: " << (::duet::test::data_dir() / (relative)); \
   } while (0)

@@ -18,5 +18,6 @@ void install_commands(CLI::App& root);
 
 }  // namespace duet::cli
 
-#define DUET_REGISTER_COMMAND(order, name, setup) \
-  static const bool duet_command_##name##_registered = ::duet::cli::register_command(order, #name, setup)
+#define DUET_REGISTER_COMMAND(order, name, setup)      \
+  static const bool duet_command_##name##_registered = \
+      ::duet::cli::register_command(order, #name, setup)

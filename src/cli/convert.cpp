@@ -81,7 +81,8 @@ void setup(CLI::App& root) {
   command->add_option("input", args->input, "motion file to read")->required();
   command->add_option("output", args->output, "file to write; format from the extension")
       ->required();
-  command->add_option("--fps", args->fps, "resample to this frame rate (default: keep the source's)");
+  command->add_option("--fps", args->fps,
+                      "resample to this frame rate (default: keep the source's)");
   command->add_option("--drop-first", args->drop_first,
                       "drop this many frames at the start (e.g. 1 for the CMU BVH T-pose)");
   command->add_flag("--normalise", args->normalise,

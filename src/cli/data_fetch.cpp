@@ -81,8 +81,8 @@ fs::path local_source(const std::string& source) {
 
 // Runs curl without a shell; true on success.
 bool download(const std::string& url, const fs::path& target) {
-  std::vector<std::string> argv_strings = {"curl", "-fsSL", "--retry", "2", "-o", target.string(),
-                                           url};
+  std::vector<std::string> argv_strings = {"curl", "-fsSL",         "--retry", "2",
+                                           "-o",   target.string(), url};
   std::vector<char*> argv;
   for (auto& s : argv_strings) argv.push_back(s.data());
   argv.push_back(nullptr);
@@ -181,9 +181,10 @@ void run(const FetchArgs& args) {
     }
     auto amc = fetch_file(args, subject, trial + ".amc", folder);
     if (!amc) {
-      throw IoError(fmt::format("data fetch: trial {} not found at {} (looked for {}.bvh and "
-                                "{}.amc)",
-                                trial, args.source, trial, trial));
+      throw IoError(
+          fmt::format("data fetch: trial {} not found at {} (looked for {}.bvh and "
+                      "{}.amc)",
+                      trial, args.source, trial, trial));
     }
     fetched.push_back(*amc);
     if (!fs::exists(folder / (subject + ".asf"))) {
@@ -204,9 +205,10 @@ void run(const FetchArgs& args) {
 
   nlohmann::json report = nlohmann::json::array();
   for (const auto& f : fetched) {
-    report.push_back({{"file", (folder / f.name).string()},
-                      {"sha256", f.sha256},
-                      {"verified_by", f.verified_by.empty() ? nullptr : nlohmann::json(f.verified_by)}});
+    report.push_back(
+        {{"file", (folder / f.name).string()},
+         {"sha256", f.sha256},
+         {"verified_by", f.verified_by.empty() ? nullptr : nlohmann::json(f.verified_by)}});
     if (!args.json) {
       fmt::print("{}  {}\n", (folder / f.name).string(),
                  f.verified_by.empty() ? "no published checksum (recorded in SHA256SUMS)"
@@ -217,10 +219,9 @@ void run(const FetchArgs& args) {
 }
 
 void setup(CLI::App& root) {
-  const auto data =
-      root.get_subcommands([](CLI::App* app) { return app->get_name() == "data"; });
-  CLI::App* parent = data.empty() ? root.add_subcommand("data", "Get and lay out data sets")
-                                  : data.front();
+  const auto data = root.get_subcommands([](CLI::App* app) { return app->get_name() == "data"; });
+  CLI::App* parent =
+      data.empty() ? root.add_subcommand("data", "Get and lay out data sets") : data.front();
   parent->require_subcommand(1);
   auto args = std::make_shared<FetchArgs>();
   auto* command = parent->add_subcommand(
@@ -229,8 +230,9 @@ void setup(CLI::App& root) {
   command->add_option("--from", args->source,
                       "a folder, a file:// URL or an http(s) base URL (default: the CMU "
                       "database's subjects/ tree)");
-  command->add_option("--out", args->out, "where to lay the data out (default: $DUET_DATA, else "
-                                          "./duet-data)");
+  command->add_option("--out", args->out,
+                      "where to lay the data out (default: $DUET_DATA, else "
+                      "./duet-data)");
   command->add_flag("--json", args->json, "print what was fetched as JSON");
   command->callback([args] { run(*args); });
 }

@@ -51,8 +51,8 @@ nlohmann::json describe(const std::string& path, const LoadedMotion& loaded) {
                         {"last_frame", gap.last_frame},
                         {"at_edge", gap.at_edge}});
   }
-  j["gaps"] = {{"count", gaps.gaps.size()}, {"missing_samples", gaps.filled_samples},
-               {"list", gap_list}};
+  j["gaps"] = {
+      {"count", gaps.gaps.size()}, {"missing_samples", gaps.filled_samples}, {"list", gap_list}};
   if (loaded.skeletal) {
     const auto& skeleton = loaded.skeletal->skeleton;
     int joints = 0;
@@ -96,8 +96,9 @@ void print_text(const nlohmann::json& j) {
 
 void setup(CLI::App& root) {
   auto args = std::make_shared<InfoArgs>();
-  auto* command = root.add_subcommand("info", "Describe a motion file (format, frames, points, "
-                                              "bounds, gaps)");
+  auto* command = root.add_subcommand("info",
+                                      "Describe a motion file (format, frames, points, "
+                                      "bounds, gaps)");
   command->add_option("file", args->path, "motion file (BVH, AMC, C3D, TRC, pose CSV, text)")
       ->required();
   command->add_flag("--json", args->json, "print the description as JSON");

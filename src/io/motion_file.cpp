@@ -6,14 +6,14 @@
 #include <algorithm>
 #include <cctype>
 #include <fstream>
+#include <regex>
 
 #include "duet/io/asf_amc.hpp"
 #include "duet/io/bvh.hpp"
 #include "duet/io/c3d.hpp"
 #include "duet/io/error.hpp"
-#include "duet/io/point_text.hpp"
 #include "duet/io/hhi.hpp"
-#include <regex>
+#include "duet/io/point_text.hpp"
 #include "duet/io/pose_csv.hpp"
 #include "duet/io/trc.hpp"
 
@@ -112,8 +112,8 @@ LoadedMotion read_motion(const std::filesystem::path& path, const ReadOptions& o
     // A file named like the hhi recordings (pair_P_rec_R_user_U.txt) in the default layout gets
     // hhi's joint names, so models trained through read_motion match hhi::read_user's clips.
     static const std::regex hhi_name(R"(pair_\d+_rec_\d+_user_\d+\.txt)");
-    const bool hhi_layout = !options.column_spec &&
-                            std::regex_match(path.filename().string(), hhi_name);
+    const bool hhi_layout =
+        !options.column_spec && std::regex_match(path.filename().string(), hhi_name);
     loaded.clip = hhi_layout ? hhi::read_user(path, options, warnings)
                              : read_point_text(path, {}, options, warnings);
   } else {

@@ -94,8 +94,7 @@ Gaussian Gaussian::fit(const Eigen::Ref<const Eigen::MatrixXd>& frames,
   Eigen::MatrixXd covariance;
   if (type == CovarianceType::Diagonal) {
     const Eigen::VectorXd variance =
-        (centred.array().square().colwise() * weights.array()).colwise().sum().transpose() /
-        total;
+        (centred.array().square().colwise() * weights.array()).colwise().sum().transpose() / total;
     covariance = variance.asDiagonal();
   } else {
     covariance = (centred.transpose() * weights.asDiagonal() * centred) / total;

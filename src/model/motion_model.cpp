@@ -17,8 +17,12 @@ PoseFrame parse_pose_frame(const std::string& name) {
 std::string to_string(PoseFrame frame) { return frame == PoseFrame::Room ? "room" : "body"; }
 
 nlohmann::json MotionModel::to_json() const {
-  return {{"points", points},          {"fps", fps},           {"pose_frame", to_string(frame)},
-          {"eigenspace", eigenspace.to_json()}, {"hmm", hmm.to_json()}, {"training", training}};
+  return {{"points", points},
+          {"fps", fps},
+          {"pose_frame", to_string(frame)},
+          {"eigenspace", eigenspace.to_json()},
+          {"hmm", hmm.to_json()},
+          {"training", training}};
 }
 
 MotionModel MotionModel::from_json(const nlohmann::json& body, const std::string& source) {
@@ -63,7 +67,8 @@ Eigen::MatrixXd poses_in_frame(const MotionClip& clip, PoseFrame frame) {
   Eigen::MatrixXd out(clip.frames(), clip.positions_mm.cols());
   for (Eigen::Index f = 0; f < clip.frames(); ++f) {
     const SceneTransform body_from_world = body_from_room(clip, f, BodyFrameSpec{});
-    out.row(f) = transformed_pose(clip.positions_mm.row(f).transpose(), body_from_world).transpose();
+    out.row(f) =
+        transformed_pose(clip.positions_mm.row(f).transpose(), body_from_world).transpose();
   }
   return out;
 }
@@ -123,9 +128,9 @@ MotionModel load_motion_model(const std::filesystem::path& path) {
   if (contents.kind == "combined" && contents.body.contains("hmm_model")) {
     return MotionModel::from_json(contents.body.at("hmm_model"), path.string());
   }
-  throw ParseError(path.string(), FileLocation::nowhere(),
-                   fmt::format("expected a motion model (kind 'hmm'), found kind '{}'",
-                               contents.kind));
+  throw ParseError(
+      path.string(), FileLocation::nowhere(),
+      fmt::format("expected a motion model (kind 'hmm'), found kind '{}'", contents.kind));
 }
 
 }  // namespace duet

@@ -34,7 +34,8 @@ Particle ParticleModel::estimate(const std::vector<Particle>& particles,
 
 void AnnealingOptions::validate() const {
   std::string problems;
-  if (layers < 1 || layers > 1000) problems += fmt::format("; layers must be in 1..1000, got {}", layers);
+  if (layers < 1 || layers > 1000)
+    problems += fmt::format("; layers must be in 1..1000, got {}", layers);
   if (particles < 2 || particles > 1000000) {
     problems += fmt::format("; particles must be in 2..1000000, got {}", particles);
   }

@@ -46,8 +46,8 @@ TEST(FoundationCli, InfoJsonOnCmuBvh) {
   EXPECT_EQ(j["skeleton"]["channels"], 96);
   EXPECT_NEAR(j["skeleton"]["mm_per_unit"].get<double>(), 56.444, 1e-9);
   // A standing adult: the bounding box is between 1.4 m and 2.2 m tall.
-  const double height = j["bounding_box_mm"]["max"][1].get<double>() -
-                        j["bounding_box_mm"]["min"][1].get<double>();
+  const double height =
+      j["bounding_box_mm"]["max"][1].get<double>() - j["bounding_box_mm"]["min"][1].get<double>();
   EXPECT_GT(height, 1400.0);
   EXPECT_LT(height, 2200.0);
 }
@@ -58,15 +58,15 @@ TEST(FoundationCli, ConvertBvhToCsvAndCsvRoundTripIsExact) {
   const auto csv = dir / "b.csv";
   const auto csv2 = dir / "b2.csv";
   std::string output;
-  ASSERT_EQ(run_command(duet_command("convert --unit cmu '" +
-                                     (data_dir() / "cmu/19_01.bvh").string() + "' '" +
-                                     csv.string() + "'"),
-                        &output),
-            0)
+  ASSERT_EQ(
+      run_command(duet_command("convert --unit cmu '" + (data_dir() / "cmu/19_01.bvh").string() +
+                               "' '" + csv.string() + "'"),
+                  &output),
+      0)
       << output;
-  ASSERT_EQ(run_command(duet_command("convert '" + csv.string() + "' '" + csv2.string() + "'"),
-                        &output),
-            0)
+  ASSERT_EQ(
+      run_command(duet_command("convert '" + csv.string() + "' '" + csv2.string() + "'"), &output),
+      0)
       << output;
   EXPECT_EQ(read_text(csv), read_text(csv2));
   EXPECT_THAT(read_text(csv).substr(0, 40), HasSubstr("frame,time_s,Hips_x,Hips_y,Hips_z"));
@@ -77,10 +77,10 @@ TEST(FoundationCli, ConvertDropFirstAndResample) {
   TempDir dir;
   const auto csv = dir / "a30.csv";
   std::string output;
-  ASSERT_EQ(run_command(duet_command("convert --unit cmu --drop-first 1 --fps 30 '" +
-                                     (data_dir() / "cmu/18_01.bvh").string() + "' '" +
-                                     csv.string() + "'"),
-                        &output),
+  ASSERT_EQ(run_command(
+                duet_command("convert --unit cmu --drop-first 1 --fps 30 '" +
+                             (data_dir() / "cmu/18_01.bvh").string() + "' '" + csv.string() + "'"),
+                &output),
             0)
       << output;
   ASSERT_EQ(run_command(duet_command("info --json '" + csv.string() + "'"), &output), 0);

@@ -21,11 +21,26 @@ inline constexpr int kBodySegmentCount = 16;
 
 /// The 20 vertices, in this order (the index is the vertex's number everywhere in duet).
 enum class BodyVertex : int {
-  HeadTop, Neck, Chest, Pelvis,
-  LeftShoulder, LeftElbow, LeftWrist, LeftHand,
-  RightShoulder, RightElbow, RightWrist, RightHand,
-  LeftHip, LeftKnee, LeftAnkle, LeftToe,
-  RightHip, RightKnee, RightAnkle, RightToe,
+  HeadTop,
+  Neck,
+  Chest,
+  Pelvis,
+  LeftShoulder,
+  LeftElbow,
+  LeftWrist,
+  LeftHand,
+  RightShoulder,
+  RightElbow,
+  RightWrist,
+  RightHand,
+  LeftHip,
+  LeftKnee,
+  LeftAnkle,
+  LeftToe,
+  RightHip,
+  RightKnee,
+  RightAnkle,
+  RightToe,
 };
 
 /// Snake-case names used as point names of a vertex clip: "head_top", "neck", …, "right_toe".
@@ -56,7 +71,8 @@ VertexMapping builtin_vertex_mapping(const std::string& name);
 /// The built-in mapping whose point names all occur in `point_names` and that covers the most
 /// vertices; nullopt when none fits.
 std::optional<VertexMapping> find_vertex_mapping(const std::vector<std::string>& point_names);
-/// Reads / writes a mapping file (JSON: {"name":…, "vertices": {"head_top": {"Head_End": 1.0}, …}}).
+/// Reads / writes a mapping file (JSON: {"name":…, "vertices": {"head_top": {"Head_End": 1.0},
+/// …}}).
 VertexMapping read_vertex_mapping(const std::filesystem::path& path);
 void write_vertex_mapping(const std::filesystem::path& path, const VertexMapping& mapping);
 

@@ -20,7 +20,8 @@ struct Gap {
   std::string point;
   Eigen::Index first_frame = 0;
   Eigen::Index last_frame = 0;
-  bool at_edge = false;  ///< touches the start or end: held from the nearest value, not interpolated
+  bool at_edge =
+      false;  ///< touches the start or end: held from the nearest value, not interpolated
 };
 struct GapReport {
   std::vector<Gap> gaps;

@@ -50,11 +50,11 @@ class ParticleModel {
 /// diffusion sigma at layer m is base_sigma · sigma_decay^(M−1−m), so noise shrinks as the
 /// annealing proceeds towards layer 0.
 struct AnnealingOptions {
-  int layers = 10;     ///< M (thesis: 10)
-  int particles = 256; ///< N per layer (thesis: 256)
+  int layers = 10;      ///< M (thesis: 10)
+  int particles = 256;  ///< N per layer (thesis: 256)
   double survival_rate = 0.5;
   double sigma_decay = 0.8;
-  int threads = 1;          ///< energy evaluations spread over threads; results do not change
+  int threads = 1;  ///< energy evaluations spread over threads; results do not change
   std::uint64_t seed = 1;
   /// Throws InvalidArgument listing every problem.
   void validate() const;
