@@ -125,4 +125,22 @@ FolderGuard::~FolderGuard() {
   if (!keep && !path.empty()) std::filesystem::remove_all(path, ignored);
 }
 
+void add_body_size_flags(CLI::App* command, BodySizeFlags& flags) {
+  command->add_option("--body-size", flags.file, "body-size file (JSON) for the cone radii");
+  command->add_option("--height", flags.height_mm,
+                      "body height in mm that scales the default cone radii (default 1750)");
+}
+
+void check_body_size_flags(const BodySizeFlags& flags, std::string& problems) {
+  if (!(flags.height_mm >= 0.0 && flags.height_mm <= 3000.0))
+    problems += fmt::format("; --height must be in (0, 3000] mm, got {}", flags.height_mm);
+  if (flags.height_mm > 0.0 && !flags.file.empty())
+    problems += "; give --body-size or --height, not both";
+}
+
+BodySize body_size_from(const BodySizeFlags& flags) {
+  return !flags.file.empty() ? read_body_size(flags.file)
+                             : default_body_size(flags.height_mm > 0.0 ? flags.height_mm : 1750.0);
+}
+
 }  // namespace duet::cli

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "duet/io/body_model.hpp"
 #include "duet/io/motion_file.hpp"
 
 namespace duet::cli {
@@ -45,6 +46,18 @@ class ProgressBar {
   bool tty_;
   bool finished_ = false;
 };
+
+/// `--body-size FILE | --height MM`: the cone radii of the body model (SPEC §3), shared by the
+/// commands that render bodies.
+struct BodySizeFlags {
+  std::string file;
+  double height_mm = 0.0;  // 0: not given
+};
+void add_body_size_flags(CLI::App* command, BodySizeFlags& flags);
+/// Appends "; …" for a height outside (0, 3000] mm or both flags given.
+void check_body_size_flags(const BodySizeFlags& flags, std::string& problems);
+/// The file's sizes, else default_body_size(height, 1750 mm when not given).
+BodySize body_size_from(const BodySizeFlags& flags);
 
 /// A folder an output is assembled in before it is renamed into place: removed on
 /// destruction (a failed command leaves nothing) unless `keep` was set after the rename.

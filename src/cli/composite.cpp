@@ -51,8 +51,7 @@ struct CompositeArgs {
   double shadow_opacity = 0.45;
   double shadow_softness = 3.0;
   double ground = 0.0;
-  std::string body_size;
-  double height = 0.0;
+  BodySizeFlags body_size;
   std::string person_unit;
   bool force = false;
   bool json = false;
@@ -107,10 +106,7 @@ void validate(const CompositeArgs& a) {
     problems +=
         fmt::format("; --shadow-softness must be in [0, 200] px, got {}", a.shadow_softness);
   if (!std::isfinite(a.ground)) problems += "; --ground must be finite";
-  if (!(a.height >= 0.0 && a.height <= 3000.0))
-    problems += fmt::format("; --height must be in (0, 3000] mm, got {}", a.height);
-  if (a.height > 0.0 && !a.body_size.empty())
-    problems += "; give --body-size or --height, not both";
+  check_body_size_flags(a.body_size, problems);
   if (!a.silhouettes.empty() && a.person.empty())
     problems +=
         "; --silhouettes needs --person (the silhouette says where the person is, the tracked "
@@ -211,9 +207,7 @@ void run(const CompositeArgs& a) {
           camera.width, silhouettes->size().width);
     silhouette_frames = silhouettes->frame_count();
   }
-  const BodySize body = !a.body_size.empty()
-                            ? read_body_size(a.body_size)
-                            : default_body_size(a.height > 0.0 ? a.height : 1750.0);
+  const BodySize body = body_size_from(a.body_size);
 
   // What bounds the number of frames: every input, the shortest wins.
   struct Limit {
@@ -377,9 +371,7 @@ void setup(CLI::App& root) {
   command->add_option("--shadow-softness", a->shadow_softness,
                       "blur of the shadow's edge, Gaussian sigma in px (default 3)");
   command->add_option("--ground", a->ground, "height of the ground plane, mm (default 0)");
-  command->add_option("--body-size", a->body_size, "body-size file (JSON) for the cone radii");
-  command->add_option("--height", a->height,
-                      "body height in mm that scales the default cone radii (default 1750)");
+  add_body_size_flags(command, a->body_size);
   command->add_flag("--force", a->force, "replace an existing output video / frames folder");
   command->add_flag("--json", a->json, "print a JSON summary on standard output");
   add_motion_read_flags(command, a->read);

@@ -41,8 +41,7 @@ struct SynthArgs {
   long frames = 0;
   long drop_first = 0;
   std::string place;
-  double height = 0.0;
-  std::string body_size;
+  BodySizeFlags body_size;
   std::string light = "0.3,1,-0.5";
   bool force = false;
   bool json = false;
@@ -79,8 +78,7 @@ void validate(const SynthArgs& args) {
   if (args.frames < 0) problems += fmt::format("; --frames must be ≥ 0, got {}", args.frames);
   if (args.drop_first < 0)
     problems += fmt::format("; --drop-first must be ≥ 0, got {}", args.drop_first);
-  if (args.height < 0.0 || args.height > 3000.0)
-    problems += fmt::format("; --height must be in (0, 3000] mm, got {}", args.height);
+  check_body_size_flags(args.body_size, problems);
   if (!args.place.empty() && !parse_triple(args.place, triple))
     problems += fmt::format("; --place wants x,z,heading (mm, mm, degrees), got '{}'", args.place);
   if (!parse_triple(args.light, triple))
@@ -181,9 +179,7 @@ void run(const SynthArgs& args) {
   }
   if (args.frames > 0 && args.frames < vertices.frames())
     vertices = slice_frames(vertices, 0, args.frames);
-  const BodySize size = !args.body_size.empty()
-                            ? read_body_size(args.body_size)
-                            : default_body_size(args.height > 0.0 ? args.height : 1750.0);
+  const BodySize size = body_size_from(args.body_size);
 
   cv::VideoCapture background;
   if (!args.background.empty() && !background.open(args.background))
@@ -311,9 +307,7 @@ void setup(CLI::App& root) {
   command->add_option("--place", args->place,
                       "x,z,heading: normalise the motion (root at the origin facing +Z at frame "
                       "0), then turn it by heading degrees about Y and move it to (x, 0, z) mm");
-  command->add_option("--height", args->height,
-                      "body height in mm that scales the default cone radii (default 1750)");
-  command->add_option("--body-size", args->body_size, "body-size file (JSON) for the cone radii");
+  add_body_size_flags(command, args->body_size);
   command->add_option("--light", args->light,
                       "direction towards the light, world x,y,z (default 0.3,1,-0.5)");
   command->add_flag("--force", args->force, "replace a non-empty output folder");
