@@ -17,6 +17,7 @@
 #include "duet/vision/camera.hpp"
 #include "eval.hpp"
 #include "plot.hpp"
+#include "tracker_flags.hpp"
 #include "train.hpp"
 
 namespace duet::cli {
@@ -28,14 +29,12 @@ struct EvalTrackArgs {
   std::vector<std::string> motions;
   std::string camera;
   std::string model;
-  int layers = 10;
-  int particles = 256;
-  int threads = 0;
-  std::uint64_t seed = 1;
+  TrackerFlags tracker;
   double noise = 0.0;
   double blur = 0.0;
   long frames = 0;
   long drop_first = 0;
+  int image_width = 320;
   std::string plot;
   bool json = false;
   MotionReadFlags read;
@@ -43,15 +42,16 @@ struct EvalTrackArgs {
 
 void validate(const EvalTrackArgs& a) {
   std::string problems;
-  if (a.layers < 1 || a.layers > 100)
-    problems += fmt::format("; --layers must be in 1..100, got {}", a.layers);
-  if (a.particles < 2 || a.particles > 100000)
-    problems += fmt::format("; --particles must be in 2..100000, got {}", a.particles);
-  if (a.threads < 0) problems += fmt::format("; --threads must be ≥ 0, got {}", a.threads);
+  check_tracker_flags(a.tracker, problems);
   if (!(a.noise >= 0.0 && a.noise <= 1.0))
     problems += fmt::format("; --noise is a flip probability in [0, 1], got {}", a.noise);
   if (!(a.blur >= 0.0)) problems += fmt::format("; --blur must be ≥ 0 px, got {}", a.blur);
   if (a.frames < 0) problems += fmt::format("; --frames must be ≥ 0, got {}", a.frames);
+  if (a.image_width < 4 || a.image_width > 4096 || a.image_width % 4 != 0)
+    problems +=
+        fmt::format("; --image-width must be a multiple of 4 in 4..4096, got {}", a.image_width);
+  if (!a.camera.empty() && a.image_width != 320)
+    problems += "; --image-width sets the default camera; give it or --camera, not both";
   if (a.drop_first < 0) problems += fmt::format("; --drop-first must be ≥ 0, got {}", a.drop_first);
   if (!a.plot.empty() && fs::exists(a.plot) && !fs::is_directory(a.plot))
     problems += fmt::format("; --plot '{}' exists and is not a folder", a.plot);
@@ -60,10 +60,13 @@ void validate(const EvalTrackArgs& a) {
 
 void write_error_csv(const fs::path& path, const TrackingEvaluation& e) {
   write_file_atomically(path, [&](std::ostream& out) {
-    out << "frame,time_s,error_mm\n";
+    out << "frame,time_s,error_mm,floor_error_mm,root_error_mm,pose_error_mm,estimate_energy,"
+           "floor_energy\n";
     for (Eigen::Index f = 0; f < e.error_mm.size(); ++f) {
-      out << fmt::format("{},{},{}\n", f, static_cast<double>(f) / e.truth_vertices.fps,
-                         e.error_mm[f]);
+      out << fmt::format("{},{},{},{},{},{},{},{}\n", f,
+                         static_cast<double>(f) / e.truth_vertices.fps, e.error_mm[f],
+                         e.floor_error_mm[f], e.root_error_mm[f], e.pose_error_mm[f],
+                         e.estimate_energy[f], e.floor_energy[f]);
     }
   });
 }
@@ -74,15 +77,11 @@ void run(const EvalTrackArgs& a) {
   std::optional<Camera> given_camera;
   if (!a.camera.empty()) given_camera = read_camera(a.camera);
 
-  BodyTrackerOptions tracker;
-  tracker.annealing.layers = a.layers;
-  tracker.annealing.particles = a.particles;
-  tracker.annealing.threads = a.threads;
-  tracker.annealing.seed = a.seed;
+  BodyTrackerOptions tracker = a.tracker.to_options();
   SyntheticTrackingOptions synthetic;
   synthetic.noise_flip_probability = a.noise;
   synthetic.noise_blur_sigma_px = a.blur;
-  synthetic.noise_seed = a.seed;
+  synthetic.noise_seed = a.tracker.seed;
   synthetic.max_frames = a.frames;
 
   std::vector<TrackingEvaluation> results;
@@ -100,7 +99,8 @@ void run(const EvalTrackArgs& a) {
     ordered.point_names = model.points;
     ordered.fps = clip.fps;
     ordered.positions_mm = columns_for_points(clip, model.points, path);
-    const Camera camera = given_camera ? *given_camera : default_evaluation_camera(ordered);
+    const Camera camera =
+        given_camera ? *given_camera : default_evaluation_camera(ordered, a.image_width);
     const long total = a.frames > 0 ? std::min<long>(a.frames, ordered.frames()) : ordered.frames();
     ProgressBar progress(fmt::format("eval track {}", fs::path(path).filename().string()), total);
     results.push_back(evaluate_tracking(ordered, camera, model, tracker, synthetic,
@@ -111,9 +111,10 @@ void run(const EvalTrackArgs& a) {
       fs::create_directories(a.plot);
       const std::string stem = fs::path(path).stem().string();
       write_error_csv(fs::path(a.plot) / (stem + "_error.csv"), e);
-      write_line_plot_png(fs::path(a.plot) / (stem + "_error.png"),
-                          fmt::format("tracking error, {} ({} x {})", stem, a.layers, a.particles),
-                          "frame", "mean vertex error (mm)", {PlotSeries{"error", e.error_mm}});
+      write_line_plot_png(
+          fs::path(a.plot) / (stem + "_error.png"),
+          fmt::format("tracking error, {} ({} x {})", stem, a.tracker.layers, a.tracker.particles),
+          "frame", "mean vertex error (mm)", {PlotSeries{"error", e.error_mm}});
     }
     per_motion.push_back(
         {{"motion", path},
@@ -121,6 +122,13 @@ void run(const EvalTrackArgs& a) {
          {"mean_error_mm", e.mean_error_mm},
          {"median_error_mm", e.median_error_mm},
          {"max_error_mm", e.error_mm.maxCoeff()},
+         {"floor_error_mm", finite_mean(e.floor_error_mm)},
+         {"root_error_mm", finite_mean(e.root_error_mm)},
+         {"pose_error_mm", finite_mean(e.pose_error_mm)},
+         {"estimate_energy", finite_mean(e.estimate_energy)},
+         {"floor_energy", finite_mean(e.floor_energy)},
+         {"frames_energy_prefers_estimate",
+          (e.estimate_energy.array() < e.floor_energy.array()).count()},
          {"evaluations_per_s", e.seconds_tracking > 0.0 ? e.evaluations / e.seconds_tracking : 0.0},
          {"tracking_fps",
           e.seconds_tracking > 0.0 ? e.error_mm.size() / e.seconds_tracking : 0.0}});
@@ -140,11 +148,11 @@ void run(const EvalTrackArgs& a) {
                 {"frames", all_frames},
                 {"mean_error_mm", mean},
                 {"median_error_mm", median},
-                {"layers", a.layers},
-                {"particles", a.particles},
+                {"layers", a.tracker.layers},
+                {"particles", a.tracker.particles},
                 {"noise", a.noise},
                 {"blur", a.blur},
-                {"seed", a.seed},
+                {"seed", a.tracker.seed},
                 {"start", "true first frame"}});
   } else {
     for (const auto& m : per_motion) {
@@ -153,7 +161,7 @@ void run(const EvalTrackArgs& a) {
                  m["mean_error_mm"].get<double>(), m["median_error_mm"].get<double>());
     }
     fmt::print("all: {} frames, mean {:.1f} mm, median {:.1f} mm ({} layers x {} particles)\n",
-               all_frames, mean, median, a.layers, a.particles);
+               all_frames, mean, median, a.tracker.layers, a.tracker.particles);
   }
 }
 
@@ -168,10 +176,10 @@ void setup(CLI::App& root) {
   command->add_option("--camera", a->camera,
                       "camera file (JSON); default 320x240, f = 300 px, 4 m from the person, 45° "
                       "off their facing");
-  command->add_option("--layers", a->layers, "annealing layers M (default 10)");
-  command->add_option("--particles", a->particles, "particles per layer N (default 256)");
-  command->add_option("--threads", a->threads, "threads (0 = all cores; results do not change)");
-  command->add_option("--seed", a->seed, "seed of the filter and the noise (default 1)");
+  add_tracker_flags(command, a->tracker);
+  command->add_option("--image-width", a->image_width,
+                      "width of the default camera's image, px (default 320; height 3/4 of it, "
+                      "focal length scaled with it)");
   command->add_option("--noise", a->noise, "silhouette pixel flip probability (salt and pepper)");
   command->add_option("--blur", a->blur, "blur of the noisy silhouette, px");
   command->add_option("--frames", a->frames, "track at most this many frames of each motion");

@@ -31,6 +31,7 @@
 #include "duet/vision/background.hpp"
 #include "duet/vision/camera.hpp"
 #include "duet/vision/video_io.hpp"
+#include "tracker_flags.hpp"
 
 namespace duet::cli {
 namespace {
@@ -43,10 +44,7 @@ struct TrackArgs {
   std::string silhouettes;
   std::string camera;
   std::string model;
-  int layers = 10;
-  int particles = 256;
-  int threads = 0;
-  std::uint64_t seed = 1;
+  TrackerFlags tracker;
   std::string roi;
   double follow = -1.0;  // < 0: off
   std::string init;
@@ -91,12 +89,7 @@ void validate(const TrackArgs& a) {
   std::string problems;
   const int sources = !a.video.empty() + !a.frames.empty() + !a.silhouettes.empty();
   if (sources != 1) problems += "; give exactly one of --video, --frames, --silhouettes";
-  if (a.layers < 1 || a.layers > 100)
-    problems += fmt::format("; --layers must be in 1..100, got {}", a.layers);
-  if (a.particles < 2 || a.particles > 100000)
-    problems += fmt::format("; --particles must be in 2..100000, got {}", a.particles);
-  if (a.threads < 0)
-    problems += fmt::format("; --threads must be ≥ 0 (0 = all cores), got {}", a.threads);
+  check_tracker_flags(a.tracker, problems);
   if (!(a.fps > 0.0)) problems += fmt::format("; --fps must be positive, got {}", a.fps);
   if (a.max_frames < 0) problems += fmt::format("; --max-frames must be ≥ 0, got {}", a.max_frames);
   if (a.median_frames < 1)
@@ -187,11 +180,7 @@ void run(const TrackArgs& a) {
                          camera.width, source.size().width);
   }
 
-  BodyTrackerOptions options;
-  options.annealing.layers = a.layers;
-  options.annealing.particles = a.particles;
-  options.annealing.threads = a.threads;
-  options.annealing.seed = a.seed;
+  BodyTrackerOptions options = a.tracker.to_options();
   BodyTracker tracker(camera, std::move(model), options);
   const BodyRenderer renderer(camera);
   SilhouetteMaker silhouettes(a);
@@ -303,8 +292,8 @@ void run(const TrackArgs& a) {
          {"tracking_fps", tracking_seconds > 0.0 ? frames / tracking_seconds : 0.0},
          {"evaluations_per_s", tracking_seconds > 0.0 ? evaluations / tracking_seconds : 0.0},
          {"evaluations", evaluations},
-         {"layers", a.layers},
-         {"particles", a.particles},
+         {"layers", a.tracker.layers},
+         {"particles", a.tracker.particles},
          {"out", a.out},
          {"points", points_path(a.out).string()}});
   }
@@ -330,11 +319,7 @@ void setup(CLI::App& root) {
                    "pose CSV of the 20 body vertices; <stem>.points.csv beside it holds the "
                    "model's full point set")
       ->required();
-  command->add_option("--layers", a->layers, "annealing layers M (default 10)");
-  command->add_option("--particles", a->particles, "particles per layer N (default 256)");
-  command->add_option("--threads", a->threads,
-                      "threads for the particles (0 = all cores; results do not change)");
-  command->add_option("--seed", a->seed, "seed of the particle filter (default 1)");
+  add_tracker_flags(command, a->tracker);
   command->add_option("--roi", a->roi, "x,y,w,h: keep the silhouette inside this rectangle (px)");
   command->add_option("--follow", a->follow,
                       "MARGIN: from the second frame on, keep the silhouette inside the last "

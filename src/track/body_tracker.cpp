@@ -117,7 +117,8 @@ void BodyTrackerOptions::validate() const {
         std::pair{"prior weight", prior_weight}, std::pair{"coverage weight", coverage_weight},
         std::pair{"ground sigma", sigma_ground_mm}, std::pair{"height sigma", sigma_height_mm},
         std::pair{"heading sigma", sigma_heading_rad},
-        std::pair{"coefficient sigma", sigma_coefficients}}) {
+        std::pair{"coefficient sigma", sigma_coefficients},
+        std::pair{"ground weight", ground_weight}}) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
       problems += fmt::format("; {} must be finite and ≥ 0, got {}", name, value);
     }
@@ -395,11 +396,33 @@ double BodyTracker::energy_of(const BodyState& state,
     energy += options_.coverage_weight * static_cast<double>(missed) /
               static_cast<double>(observation.foreground_points.size());
   }
+  if (options_.ground_weight > 0.0) {
+    const double lift = (lowest_foot_mm(vertices) - foot_height_mm_) / 100.0;
+    if (std::isfinite(lift)) energy += options_.ground_weight * lift * lift;
+  }
   if (options_.use_hmm_prior && options_.prior_weight > 0.0 && state.hmm_state >= 0) {
     const Gaussian& g = model_.hmm.emission().state(state.hmm_state);
     energy += options_.prior_weight * 0.5 * g.mahalanobis_squared(state.coefficients);
   }
   return energy;
+}
+
+double BodyTracker::lowest_foot_mm(const BodyVertexMatrix& vertices) const {
+  static const std::array<int, 4> feet = [] {
+    std::array<int, 4> out{};
+    const auto& names = body_vertex_names();
+    const std::array<std::string_view, 4> wanted{"left_ankle", "left_toe", "right_ankle",
+                                                 "right_toe"};
+    for (std::size_t i = 0; i < wanted.size(); ++i) {
+      out[i] = static_cast<int>(std::find(names.begin(), names.end(), wanted[i]) - names.begin());
+    }
+    return out;
+  }();
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const int v : feet) {
+    if (vertex_present_[static_cast<std::size_t>(v)]) lowest = std::min(lowest, vertices(1, v));
+  }
+  return std::isfinite(lowest) ? lowest : std::numeric_limits<double>::quiet_NaN();
 }
 
 void BodyTracker::initialise(const BodyState& start) {
@@ -415,6 +438,9 @@ void BodyTracker::initialise(const BodyState& start) {
     spread[kStateHeader + i] = options_.sigma_coefficients * std::sqrt(std::max(lambda[i], 0.0));
   }
   filter_.initialise(particle, spread);
+  BodyVertexMatrix vertices;
+  vertices_into(start, vertices);
+  foot_height_mm_ = lowest_foot_mm(vertices);
 }
 
 BodyState BodyTracker::state_from_pose(

@@ -46,8 +46,12 @@ double finite_mean(const Eigen::Ref<const Eigen::VectorXd>& values) {
   return count > 0 ? sum / static_cast<double>(count) : std::numeric_limits<double>::quiet_NaN();
 }
 
-Camera default_evaluation_camera(const MotionClip& clip) {
+Camera default_evaluation_camera(const MotionClip& clip, int width_px) {
   if (clip.frames() == 0) throw DimensionError("evaluation clip frames", 1, 0);
+  if (width_px < 4 || width_px % 4 != 0) {
+    throw InvalidArgument(
+        fmt::format("evaluation camera: width must be a positive multiple of 4, got {}", width_px));
+  }
   const auto mapping = find_vertex_mapping(clip.point_names);
   if (!mapping) {
     throw InvalidArgument("evaluation camera: the clip's points match no body-vertex mapping");
@@ -74,8 +78,26 @@ Camera default_evaluation_camera(const MotionClip& clip) {
   const Eigen::Vector3d target(mean_root.x(), 900.0, mean_root.z());
   Eigen::Vector3d centre = target + 4000.0 * Eigen::Vector3d(side.x(), 0.0, side.z()).normalized();
   centre.y() = 1500.0;
-  return look_at_camera(320, 240, 300.0, centre, target);
+  return look_at_camera(width_px, width_px * 3 / 4, 300.0 * width_px / 320.0, centre, target);
 }
+
+namespace {
+
+// Mean 3D distance over the vertices finite in both (NaN when none is).
+double mean_distance_mm(const BodyVertexMatrix& a, const BodyVertexMatrix& b) {
+  double sum = 0.0;
+  int count = 0;
+  for (int v = 0; v < kBodyVertexCount; ++v) {
+    const Eigen::Vector3d d = a.col(v) - b.col(v);
+    if (d.allFinite()) {
+      sum += d.norm();
+      ++count;
+    }
+  }
+  return count > 0 ? sum / count : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
 
 TrackingEvaluation evaluate_tracking(const MotionClip& clip, const Camera& camera,
                                      const MotionModel& model,
@@ -116,6 +138,16 @@ TrackingEvaluation evaluate_tracking(const MotionClip& clip, const Camera& camer
     vertex_of_column.push_back(
         static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin()));
   }
+  result.floor_error_mm.resize(frames);
+  result.root_error_mm.resize(frames);
+  result.pose_error_mm.resize(frames);
+  result.estimate_energy.resize(frames);
+  result.floor_energy.resize(frames);
+  const auto& vertex_names = body_vertex_names();
+  const auto pelvis_it = std::find(vertex_names.begin(), vertex_names.end(), "pelvis");
+  const int pelvis = static_cast<int>(pelvis_it - vertex_names.begin());
+  const BodyVertexMatrix no_vertices =
+      BodyVertexMatrix::Constant(std::numeric_limits<double>::quiet_NaN());
   for (Eigen::Index f = 0; f < frames; ++f) {
     body_cones(body_vertex_matrix(result.truth_vertices, f), tracker_options.body_size, cones);
     RenderedBody rendered = renderer.shade(cones, shading);
@@ -135,6 +167,16 @@ TrackingEvaluation evaluate_tracking(const MotionClip& clip, const Camera& camer
       result.estimated_vertices.positions_mm.row(f).segment<3>(3 * static_cast<Eigen::Index>(c)) =
           tracked.vertices_mm.col(vertex_of_column[c]).transpose();
     }
+    const BodyVertexMatrix truth = body_vertex_matrix(result.truth_vertices, f);
+    const BodyState floor_state = tracker.state_from_pose(clip.positions_mm.row(f).transpose());
+    const BodyVertexMatrix floor = tracker.world_vertices(floor_state);
+    result.floor_error_mm[f] = mean_distance_mm(floor, truth);
+    result.floor_energy[f] = tracker.energy(floor_state, observation);
+    result.estimate_energy[f] = tracker.energy(tracked.state, observation);
+    const Eigen::Vector3d offset = truth.col(pelvis) - tracked.vertices_mm.col(pelvis);
+    result.root_error_mm[f] = offset.allFinite() ? offset.norm() : no_vertices(0, 0);
+    const BodyVertexMatrix aligned = tracked.vertices_mm.colwise() + offset;
+    result.pose_error_mm[f] = mean_distance_mm(aligned, truth);
     if (progress) progress(static_cast<long>(f + 1), static_cast<long>(frames));
   }
   result.error_mm = mean_vertex_error_mm(result.estimated_vertices, result.truth_vertices);

@@ -150,12 +150,15 @@ TEST(TrackCli, UndecodableVideoIsAnUnreadableInput) {
 TEST(TrackCli, BadOptionsAreListedTogether) {
   std::string output;
   EXPECT_EQ(run_command(duet_command("track --video a.avi --frames b --camera c.json --model "
-                                     "m.json --particles 1 --roi 1,2,3 --out a.csv"),
+                                     "m.json --particles 1 --roi 1,2,3 --edge-weight -1 "
+                                     "--survival-rate 1.5 --out a.csv"),
                         &output),
             2);
   EXPECT_THAT(output, ::testing::HasSubstr("exactly one of"));
   EXPECT_THAT(output, ::testing::HasSubstr("--particles"));
   EXPECT_THAT(output, ::testing::HasSubstr("--roi"));
+  EXPECT_THAT(output, ::testing::HasSubstr("--edge-weight must be finite and ≥ 0, got -1"));
+  EXPECT_THAT(output, ::testing::HasSubstr("--survival-rate must be in (0, 1), got 1.5"));
 }
 
 }  // namespace

@@ -81,6 +81,36 @@ TEST(BodyTracker, FollowsSyntheticFramesOfRealMotion) {
   EXPECT_LT(mean_error, 150.0) << "mean vertex error " << mean_error << " mm";
 }
 
+// The ground-contact term by hand: after initialise(s), a state differing from s only in its
+// height by h costs ground_weight · (h / 100 mm)² more than without the term, and s nothing.
+TEST(BodyTracker, GroundContactTermIsTheSquaredLiftOfTheLowestFoot) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  const SyntheticScene scene = make_scene();
+  BodyTrackerOptions without;
+  without.ground_weight = 0.0;
+  BodyTrackerOptions with = without;
+  with.ground_weight = 0.7;
+  BodyTracker plain(scene.camera, scene.model, without);
+  BodyTracker grounded(scene.camera, scene.model, with);
+  const BodyState start = plain.state_from_pose(scene.clip.positions_mm.row(0).transpose());
+  plain.initialise(start);
+  grounded.initialise(start);
+  BodyRenderer renderer(scene.camera);
+  const auto mapping = *find_vertex_mapping(scene.clip.point_names);
+  const MotionClip truth = body_vertices(scene.clip, mapping);
+  const RenderedBody rendered =
+      renderer.shade(body_cones(body_vertex_matrix(truth, 0), without.body_size), ShadingOptions{});
+  const TrackingObservation observation = make_observation(rendered.colour, rendered.mask);
+  EXPECT_NEAR(grounded.energy(start, observation), plain.energy(start, observation), 1e-12);
+  for (const double lift : {-150.0, 80.0, 250.0}) {
+    BodyState moved = start;
+    moved.height_mm += lift;
+    EXPECT_NEAR(grounded.energy(moved, observation) - plain.energy(moved, observation),
+                0.7 * (lift / 100.0) * (lift / 100.0), 1e-9)
+        << "lift " << lift << " mm";
+  }
+}
+
 TEST(BodyTracker, StateFromPoseRecoversPositionAndHeading) {
   DUET_REQUIRE_DATA("cmu/18_01.bvh");
   const SyntheticScene scene = make_scene();

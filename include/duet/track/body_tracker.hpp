@@ -75,7 +75,13 @@ struct BodyTrackerOptions {
   /// Between frames the coefficients move this fraction of the way to the successor state's
   /// mean (the HMM prior of SPEC §5); 0 switches the pull off.
   double prior_pull = 0.3;
-  bool use_hmm_prior = true;      ///< false: no successor-state draws, no pull, no prior term
+  bool use_hmm_prior = true;  ///< false: no successor-state draws, no pull, no prior term
+  /// (beyond SPEC) Factor of a ground-contact term: ((lowest foot vertex's height − its height
+  /// in the initial state) / 100 mm)². A standing or walking person keeps a foot on the floor;
+  /// with the height so tied down, the image row of the feet fixes the depth along the ray,
+  /// the axis one camera sees worst. 0.1 measured best over the held-out CMU trials and the
+  /// demo (README, issue #5); 0 = the thesis's energy. Not for jumps.
+  double ground_weight = 0.1;
   double sigma_ground_mm = 60.0;  ///< diffusion at the first layer
   double sigma_height_mm = 10.0;
   double sigma_heading_rad = 0.15;
@@ -129,6 +135,7 @@ class BodyTracker {
   class Model;
   double energy_of(const BodyState& state, const TrackingObservation& observation) const;
   void vertices_into(const BodyState& state, BodyVertexMatrix& vertices) const;
+  double lowest_foot_mm(const BodyVertexMatrix& vertices) const;
 
   Camera camera_;
   MotionModel model_;
@@ -141,6 +148,7 @@ class BodyTracker {
   std::array<bool, kBodyVertexCount> vertex_present_{};
   std::unique_ptr<Model> particle_model_;
   AnnealedParticleFilter filter_;
+  double foot_height_mm_ = 0.0;  // the lowest foot vertex's height in the initial state
 };
 
 }  // namespace duet

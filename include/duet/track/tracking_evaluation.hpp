@@ -21,7 +21,9 @@ namespace duet {
 /// over all frames, at 1.5 m height, on the side 45° to the left of the person's facing at frame
 /// 0 (an oblique view: front-on, depth and left/right are more ambiguous), aimed at the mean root
 /// position at 0.9 m height. `clip` holds world poses in mm with a mappable point set.
-Camera default_evaluation_camera(const MotionClip& clip);
+/// `width_px` other than 320 scales the image and the focal length together (same view, finer
+/// pixels); it must be a positive multiple of 4.
+Camera default_evaluation_camera(const MotionClip& clip, int width_px = 320);
 
 /// How synthetic frames are made and tracked.
 struct SyntheticTrackingOptions {
@@ -44,6 +46,19 @@ struct TrackingEvaluation {
   double median_error_mm = 0.0;
   MotionClip truth_vertices;
   MotionClip estimated_vertices;
+  /// Where the error comes from, per frame (NaN where the pelvis is missing):
+  /// `floor_error_mm` the MPJPE of the state nearest the truth (BodyTracker::state_from_pose):
+  /// what the eigenspace and body size can express at best, the error no search can beat;
+  /// `root_error_mm` the pelvis's 3D distance; `pose_error_mm` the MPJPE after moving the
+  /// estimate so its pelvis sits on the true one (the pose alone).
+  Eigen::VectorXd floor_error_mm;
+  Eigen::VectorXd root_error_mm;
+  Eigen::VectorXd pose_error_mm;
+  /// The image energy of the estimate and of the floor state on the same observation. Where
+  /// the estimate's is lower, the energy prefers a wrong body (the likelihood is at fault);
+  /// where it is higher, the search missed a better one.
+  Eigen::VectorXd estimate_energy;
+  Eigen::VectorXd floor_energy;
   long evaluations = 0;           ///< energy evaluations over all frames
   double seconds_tracking = 0.0;  ///< wall time inside BodyTracker::track (for evaluations/s)
 };

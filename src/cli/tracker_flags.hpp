@@ -1,0 +1,29 @@
+// The particle filter's command-line settings, shared by `duet track` and `duet eval track`
+// (SPEC §5): the thesis's M × N, threads and seed, and the energy's weights for tuning.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+
+#include "duet/track/body_tracker.hpp"
+
+namespace duet::cli {
+
+struct TrackerFlags {
+  int layers = 10;
+  int particles = 256;
+  int threads = 0;  // 0: all cores
+  std::uint64_t seed = 1;
+  BodyTrackerOptions tuning;  // the weights and the survival rate; annealing filled in later
+  /// The options the flags give (threads 0 resolved by the filter).
+  BodyTrackerOptions to_options() const;
+};
+
+/// --layers, --particles, --threads, --seed, and --edge-weight, --region-weight,
+/// --coverage-weight, --prior-weight, --prior-pull, --survival-rate.
+void add_tracker_flags(CLI::App* command, TrackerFlags& flags);
+/// Appends "; …" for every setting out of range.
+void check_tracker_flags(const TrackerFlags& flags, std::string& problems);
+
+}  // namespace duet::cli
