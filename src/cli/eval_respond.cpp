@@ -34,31 +34,105 @@ struct EvalRespondArgs {
   ResponseFlags response;
   std::string plot;
   bool json = false;
+  // --select: inner cross-validation over this grid (README "Choosing the response model").
+  bool select = false;
+  std::string select_frames = "room,relative";
+  std::string select_covariances = "full,diag";
+  std::string select_dims = "3,5,7";
+  std::string select_heading_frames = "100000";
+  int threads = 0;
 };
 
 struct Split {
-  std::vector<TrainingPair> train;
+  std::vector<NamedPair> train;
+  std::vector<int> train_groups;  // for --select: the pair of people, else one group a pair
   std::vector<NamedPair> test;
 };
 
+std::vector<TrainingPair> pairs_of(const std::vector<NamedPair>& named) {
+  std::vector<TrainingPair> out;
+  out.reserve(named.size());
+  for (const auto& n : named) out.push_back(n.pair);
+  return out;
+}
+
+std::vector<std::string> split_words(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = text.find(',', start);
+    out.push_back(
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+// The grid of --select: every frame × covariance × dims, and for the relative frame every
+// heading average. The other training options are the command line's.
+std::vector<ResponseCandidate> selection_grid(const EvalRespondArgs& a, const DualHmmOptions& base,
+                                              const ResponseOptions& response,
+                                              std::vector<std::string>& problems) {
+  const auto frames = split_words(a.select_frames);
+  const auto covariances = split_words(a.select_covariances);
+  const auto dims = parse_integer_list(a.select_dims, "--select-dims", 1, problems);
+  const auto headings =
+      parse_integer_list(a.select_heading_frames, "--select-heading-frames", 1, problems);
+  for (const auto& f : frames)
+    if (f != "room" && f != "relative")
+      problems.push_back(fmt::format("--select-frames: '{}' is not room or relative", f));
+  for (const auto& c : covariances)
+    if (c != "full" && c != "diag")
+      problems.push_back(fmt::format("--select-covariances: '{}' is not full or diag", c));
+  std::vector<ResponseCandidate> grid;
+  for (const auto& f : frames) {
+    for (const auto& c : covariances) {
+      for (const long k : dims) {
+        const std::vector<long> heading_choices = f == "relative" ? headings : std::vector<long>{1};
+        for (const long h : heading_choices) {
+          ResponseCandidate candidate;
+          candidate.training = base;
+          if (f == "room" || f == "relative") candidate.training.frame = parse_response_frame(f);
+          candidate.training.hmm.covariance =
+              c == "diag" ? CovarianceType::Diagonal : CovarianceType::Full;
+          candidate.training.eigenspace.dims = static_cast<int>(k);
+          candidate.training.body_frame.heading_frames = static_cast<int>(h);
+          candidate.response = response;
+          candidate.name = f == "relative" ? fmt::format("{}/{}/{}/h{}", f, c, k, h)
+                                           : fmt::format("{}/{}/{}", f, c, k);
+          grid.push_back(std::move(candidate));
+        }
+      }
+    }
+  }
+  return grid;
+}
+
 Split read_split(const EvalRespondArgs& a) {
   Split split;
-  for (const auto& [a_path, b_path] : a.train_pairs)
-    split.train.push_back(read_pair_files(a_path, b_path, a.read));
+  for (const auto& [a_path, b_path] : a.train_pairs) {
+    split.train.push_back({a_path, read_pair_files(a_path, b_path, a.read)});
+    split.train_groups.push_back(static_cast<int>(split.train_groups.size()));
+  }
   for (const auto& [a_path, b_path] : a.test_pairs)
     split.test.push_back({a_path, read_pair_files(a_path, b_path, a.read)});
   for (const auto& [a_path, b_path] : a.split_pairs) {
     const TrainingPair whole = read_pair_files(a_path, b_path, a.read);
     const auto at = static_cast<Eigen::Index>(std::lround(a.split_at * whole.a.frames()));
     auto [first, second] = split_pair(whole, at);
-    split.train.push_back(std::move(first));
+    split.train.push_back({fmt::format("{} [:{}]", a_path, at), std::move(first)});
+    split.train_groups.push_back(static_cast<int>(split.train_groups.size()));
     split.test.push_back({fmt::format("{} [{}:]", a_path, at), std::move(second)});
   }
   if (!a.hhi.empty()) {
     const int out = a.leave_out_pair;
+    // The groups are the pairs of people (≥ 1000 apart from the one-pair groups above).
+    std::vector<int> people;
     for (auto& named : read_hhi_pairs(
-             a.hhi, a.action, [out](int p) { return p != out; }, a.read))
-      split.train.push_back(std::move(named.pair));
+             a.hhi, a.action, [out](int p) { return p != out; }, a.read, &people))
+      split.train.push_back(std::move(named));
+    for (const int p : people) split.train_groups.push_back(1000 + p);
     for (auto& named : read_hhi_pairs(
              a.hhi, a.action, [out](int p) { return p == out; }, a.read))
       split.test.push_back(std::move(named));
@@ -115,6 +189,10 @@ void run(const EvalRespondArgs& a) {
     problems.push_back(fmt::format("--split-at must be in (0, 1), got {}", a.split_at));
   }
   if (a.capped_latency < 0) problems.push_back("--cap must be ≥ 0");
+  if (a.threads < 0) problems.push_back(fmt::format("--threads must be ≥ 0, got {}", a.threads));
+  const std::vector<ResponseCandidate> grid = a.select
+                                                  ? selection_grid(a, train_options, base, problems)
+                                                  : std::vector<ResponseCandidate>{};
   throw_if_problems(problems);
   const Split split = read_split(a);
   if (split.train.empty() || split.test.empty()) {
@@ -123,8 +201,21 @@ void run(const EvalRespondArgs& a) {
         "--hhi/--action/--leave-out-pair)");
   }
 
+  DualHmmOptions chosen_options = train_options;
+  nlohmann::json selection_json;
+  if (a.select) {
+    ProgressBar bar(fmt::format("inner cross-validation of {} candidates", grid.size()), 1);
+    const CandidateSelection selection = select_by_inner_cross_validation(
+        split.train, split.train_groups, grid, a.capped_latency, a.threads);
+    bar.finish();
+    chosen_options = grid[selection.chosen].training;
+    nlohmann::json scores = nlohmann::json::array();
+    for (const auto& score : selection.scores)
+      scores.push_back({{"candidate", score.name}, {"inner_error_mm", score.inner_error_mm}});
+    selection_json = {{"chosen", grid[selection.chosen].name}, {"scores", scores}};
+  }
   DualHmmReport report;
-  const DualHmm model = train_dual_reporting(split.train, train_options, report);
+  const DualHmm model = train_dual_reporting(pairs_of(split.train), chosen_options, report);
   const std::vector<DecoderSetting> settings = evaluation_settings(base, a.capped_latency);
   std::vector<PairEvaluation> results;
   ProgressBar bar("evaluating", static_cast<long>(split.test.size()));
@@ -175,12 +266,15 @@ void run(const EvalRespondArgs& a) {
                                 {"window", base.decoder.window},
                                 {"smooth", base.smoothing.weights}}},
                               {"test_pairs", pairs},
+                              {"selection", selection_json},
                               {"mean_error_mm", summary},
                               {"online_path_equals_offline", all_paths_equal}};
   if (a.json) {
     print_json(out);
     return;
   }
+  if (a.select)
+    fmt::print("inner cross-validation chose {}\n", selection_json["chosen"].get<std::string>());
   fmt::print("dual HMM: {} states, {} dims, {} frame, {} training pairs; trellis {}\n",
              model.states(), model.dims_b(), to_string(model.parts().frame), split.train.size(),
              to_string(base.trellis.rule));
@@ -220,6 +314,24 @@ void setup(CLI::App& root) {
   add_pair_read_flags(command, args->read);
   add_dual_train_flags(command, args->train, /*states_required=*/false);
   add_response_flags(command, args->response, /*with_decoder=*/false);
+  command->add_flag("--select", args->select,
+                    "choose frame, covariance and dimensions by leave-one-pair-of-people-out "
+                    "cross-validation on the training pairs only (other options as given)");
+  command->add_option("--select-frames", args->select_frames, "--select: frames to try")
+      ->capture_default_str();
+  command
+      ->add_option("--select-covariances", args->select_covariances, "--select: covariances to try")
+      ->capture_default_str();
+  command->add_option("--select-dims", args->select_dims, "--select: PCA dimensions to try")
+      ->capture_default_str();
+  command
+      ->add_option("--select-heading-frames", args->select_heading_frames,
+                   "--select: relative frame's heading averages to try (100000: the whole input "
+                   "so far)")
+      ->capture_default_str();
+  command->add_option("--threads", args->threads,
+                      "--select: threads over the candidates (0 = all cores; the choice does not "
+                      "change)");
   command->add_option("--plot", args->plot, "folder for per-frame error CSVs and PNG plots");
   command->add_flag("--json", args->json, "print the results as JSON");
   command->callback([args] { run(*args); });

@@ -68,7 +68,7 @@ TrainingPair read_pair_files(const std::string& a_path, const std::string& b_pat
 
 std::vector<NamedPair> read_hhi_pairs(const std::filesystem::path& root, const std::string& action,
                                       const std::function<bool(int pair)>& keep,
-                                      const PairReadFlags& flags) {
+                                      const PairReadFlags& flags, std::vector<int>* people) {
   std::vector<NamedPair> out;
   for (const hhi::Recording& recording : hhi::list_recordings(root)) {
     if (recording.action != action || !keep(recording.pair)) continue;
@@ -78,6 +78,7 @@ std::vector<NamedPair> read_hhi_pairs(const std::filesystem::path& root, const s
     const std::string name =
         fmt::format("{}/pair_{}_rec_{}", recording.action, recording.pair, recording.recording);
     out.push_back({name, prepare_pair(std::move(read.a), std::move(read.b), name, flags)});
+    if (people != nullptr) people->push_back(recording.pair);
   }
   if (out.empty()) {
     throw InvalidArgument(

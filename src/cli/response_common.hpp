@@ -38,9 +38,11 @@ TrainingPair read_pair_files(const std::string& a_path, const std::string& b_pat
 
 /// Every hhi recording of `action` under `root` whose pair of people passes `keep`, as named
 /// pairs ("shaking/pair_2_rec_1"), the leader as A. Throws InvalidArgument when none match.
+/// `people`, when given, receives each returned pair's pair of people (for cross-validation).
 std::vector<NamedPair> read_hhi_pairs(const std::filesystem::path& root, const std::string& action,
                                       const std::function<bool(int pair)>& keep,
-                                      const PairReadFlags& flags);
+                                      const PairReadFlags& flags,
+                                      std::vector<int>* people = nullptr);
 
 /// The flags of dual-HMM training. `dims` 0: chosen by `energy`.
 struct DualTrainFlags {

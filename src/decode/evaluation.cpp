@@ -7,6 +7,7 @@
 
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
+#include "duet/io/parallel.hpp"
 
 namespace duet {
 
@@ -75,6 +76,61 @@ double pooled_mean_error_mm(const std::vector<PairEvaluation>& pairs, const std:
     frames += curve->per_frame_error_mm.size();
   }
   return frames > 0 ? sum / static_cast<double>(frames) : 0.0;
+}
+
+CandidateSelection select_by_inner_cross_validation(
+    const std::vector<NamedPair>& pairs, const std::vector<int>& groups,
+    const std::vector<ResponseCandidate>& candidates, int capped_latency, int threads) {
+  if (groups.size() != pairs.size())
+    throw InvalidArgument(fmt::format("inner cross-validation: {} groups for {} training pairs",
+                                      groups.size(), pairs.size()));
+  std::vector<int> distinct = groups;
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  if (distinct.size() < 2)
+    throw InvalidArgument(fmt::format(
+        "inner cross-validation needs training pairs from at least 2 groups (pairs of people), "
+        "got {}",
+        distinct.size()));
+  if (candidates.empty()) throw InvalidArgument("inner cross-validation: no candidates");
+
+  CandidateSelection selection;
+  selection.scores.resize(candidates.size());
+  parallel_for(candidates.size(), resolve_thread_count(threads), [&](std::size_t c, int) {
+    const ResponseCandidate& candidate = candidates[c];
+    const std::vector<DecoderSetting> settings =
+        evaluation_settings(candidate.response, capped_latency);
+    std::vector<PairEvaluation> held_out;
+    for (const int group : distinct) {
+      std::vector<TrainingPair> train;
+      std::vector<const NamedPair*> test;
+      for (std::size_t i = 0; i < pairs.size(); ++i) {
+        if (groups[i] == group) {
+          test.push_back(&pairs[i]);
+        } else {
+          train.push_back(pairs[i].pair);
+        }
+      }
+      DualHmm model;
+      try {
+        model = DualHmm::train(train, candidate.training);
+      } catch (const Error& e) {
+        throw InvalidArgument(
+            fmt::format("inner cross-validation, candidate {}, without group {}: {}",
+                        candidate.name, group, e.what()));
+      }
+      for (const NamedPair* t : test) held_out.push_back(evaluate_pair(model, *t, settings));
+    }
+    double score = 0.0;
+    for (const DecoderSetting& setting : settings)
+      score += pooled_mean_error_mm(held_out, setting.name);
+    selection.scores[c] = {candidate.name, score / static_cast<double>(settings.size())};
+  });
+  for (std::size_t c = 1; c < candidates.size(); ++c) {
+    if (selection.scores[c].inner_error_mm < selection.scores[selection.chosen].inner_error_mm)
+      selection.chosen = c;
+  }
+  return selection;
 }
 
 std::pair<TrainingPair, TrainingPair> split_pair(const TrainingPair& pair, Eigen::Index split) {

@@ -214,10 +214,11 @@ MotionClip mean_pose_baseline(const DualHmm& model, const MotionClip& a) {
 
 MotionClip nearest_neighbour_baseline(const DualHmm& model, const MotionClip& a) {
   const auto& p = model.parts();
+  // In A's full pose space (model frame): the baseline must not get weaker or stronger with the
+  // number of dimensions the model keeps.
   return baseline(model, a, [&p](const Eigen::VectorXd& in_model) {
-    const Eigen::VectorXd y = p.eigenspace_a.project(in_model);
     Eigen::Index best = 0;
-    (p.a_reduced.rowwise() - y.transpose()).rowwise().squaredNorm().minCoeff(&best);
+    (p.a_frames.rowwise() - in_model.transpose()).rowwise().squaredNorm().minCoeff(&best);
     return Eigen::VectorXd(p.b_frames.row(best).transpose());
   });
 }

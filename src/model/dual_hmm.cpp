@@ -105,6 +105,8 @@ void check_parts(const DualHmmParts& p) {
     throw DimensionError("dual HMM: reduced B frames", frames, p.b_reduced.rows());
   if (p.b_frames.rows() != frames || p.b_frames.cols() != db)
     throw DimensionError("dual HMM: full B frames", frames, p.b_frames.rows());
+  if (p.a_frames.rows() != frames || p.a_frames.cols() != p.eigenspace_a.input_dims())
+    throw DimensionError("dual HMM: full A frames", frames, p.a_frames.rows());
   if (p.next_frame.size() != frames)
     throw DimensionError("dual HMM: next_frame", frames, p.next_frame.size());
   for (Eigen::Index t = 0; t < frames; ++t)
@@ -192,7 +194,14 @@ GaussianEmission emission_from_json(const nlohmann::json& j, const std::string& 
 
 }  // namespace
 
-DualHmm::DualHmm(DualHmmParts parts) : p_(std::move(parts)) { check_parts(p_); }
+DualHmm::DualHmm(DualHmmParts parts) : p_(std::move(parts)) {
+  // A hand-set model or a file from before a_frames was stored: rebuild A's full frames.
+  if (p_.a_frames.size() == 0 && p_.a_reduced.rows() > 0 &&
+      p_.a_reduced.cols() == p_.eigenspace_a.dims()) {
+    p_.a_frames = p_.eigenspace_a.reconstruct_frames(p_.a_reduced);
+  }
+  check_parts(p_);
+}
 
 Eigen::VectorXd DualHmm::log_initial() const { return p_.initial.array().log(); }
 Eigen::MatrixXd DualHmm::log_transition() const { return p_.transition.array().log(); }
@@ -281,6 +290,7 @@ DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOpti
   p.a_reduced = p.eigenspace_a.project_frames(all_a);
   p.b_reduced = p.eigenspace_b.project_frames(all_b);
   p.b_frames = all_b;
+  p.a_frames = all_a;
   p.mean_b_pose = all_b.colwise().mean().transpose();
 
   std::vector<Eigen::MatrixXd> b_sequences;
@@ -369,6 +379,7 @@ nlohmann::json DualHmm::to_json() const {
       {"a_reduced", matrix_to_json(p_.a_reduced)},
       {"b_reduced", matrix_to_json(p_.b_reduced)},
       {"b_frames", matrix_to_json(p_.b_frames)},
+      {"a_frames", matrix_to_json(p_.a_frames)},
       {"next_frame", next},
       {"clusters", clusters},
       {"mean_b_pose", vector_to_json(p_.mean_b_pose)},
@@ -404,6 +415,9 @@ DualHmm DualHmm::from_json(const nlohmann::json& j, const std::string& source) {
     p.a_reduced = matrix_from_json(at(j, "a_reduced", w, source), "dual.a_reduced", source);
     p.b_reduced = matrix_from_json(at(j, "b_reduced", w, source), "dual.b_reduced", source);
     p.b_frames = matrix_from_json(at(j, "b_frames", w, source), "dual.b_frames", source);
+    // Files written before a_frames was stored: rebuilt from a_reduced by the constructor.
+    if (j.contains("a_frames"))
+      p.a_frames = matrix_from_json(j.at("a_frames"), "dual.a_frames", source);
     const auto next = at(j, "next_frame", w, source).get<std::vector<Eigen::Index>>();
     p.next_frame = Eigen::Map<const Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1>>(
                        next.data(), static_cast<Eigen::Index>(next.size()))

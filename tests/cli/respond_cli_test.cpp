@@ -246,5 +246,50 @@ TEST_F(RespondCli, EvalRespondReportsEveryDecoderBaselinesAndThePathCheck) {
   EXPECT_TRUE(std::filesystem::exists(out / "plots" / "shaking_pair_4_rec_0.png"));
 }
 
+// --select: the chosen candidate is one of the grid, its score is the least, and the model
+// reported is the chosen one (its dims and frame).
+TEST_F(RespondCli, EvalRespondSelectReportsTheGridAndTrainsTheChosenCandidate) {
+  nlohmann::json result;
+  ASSERT_EQ(run_json("eval respond --hhi " + quoted(data_dir() / "hhi") +
+                         " --action shaking --leave-out-pair 4 --lenient --states 4 --iterations 3"
+                         " --select --select-frames room,relative --select-covariances diag"
+                         " --select-dims 2,4 --json",
+                     result),
+            0);
+  const auto& selection = result["selection"];
+  ASSERT_EQ(selection["scores"].size(), 4u);  // 2 frames × 1 covariance × 2 dims (1 heading)
+  double least = 1e300;
+  std::string least_name;
+  for (const auto& s : selection["scores"]) {
+    if (s["inner_error_mm"].get<double>() < least) {
+      least = s["inner_error_mm"].get<double>();
+      least_name = s["candidate"].get<std::string>();
+    }
+  }
+  EXPECT_EQ(selection["chosen"].get<std::string>(), least_name);
+  const std::string chosen = least_name;
+  EXPECT_EQ(result["model"]["frame"].get<std::string>(), chosen.substr(0, chosen.find('/')));
+  EXPECT_EQ(std::to_string(result["model"]["dims_a"].get<int>()),
+            chosen.substr(chosen.rfind("diag/") + 5, 1));
+}
+
+TEST_F(RespondCli, EvalRespondSelectRejectsABadGridAndASingleGroup) {
+  std::string output;
+  EXPECT_NE(run_command(duet() + " eval respond --hhi " + quoted(data_dir() / "hhi") +
+                            " --action shaking --leave-out-pair 4 --lenient --select"
+                            " --select-frames room,sideways --select-dims 0,x",
+                        &output),
+            0);
+  EXPECT_NE(output.find("--select-frames: 'sideways' is not room or relative"), std::string::npos)
+      << output;
+  EXPECT_NE(output.find("--select-dims"), std::string::npos) << output;
+  const auto [a, b] = hhi_files("shaking", 1, 1);
+  EXPECT_NE(run_command(duet() + " eval respond --lenient --split-pair " + quoted(a) + " " +
+                            quoted(b) + " --select",
+                        &output),
+            0);
+  EXPECT_NE(output.find("at least 2 groups"), std::string::npos) << output;
+}
+
 }  // namespace
 }  // namespace duet

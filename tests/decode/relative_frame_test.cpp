@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "duet/decode/evaluation.hpp"
 #include "duet/decode/response.hpp"
 #include "duet/io/error.hpp"
 
@@ -122,6 +123,45 @@ TEST_P(RelativeFrame, ReproducesARigidlyAttachedPartner) {
   const double room_error = mean_error(room, test, options);
   RecordProperty("room_error_mm", std::to_string(room_error));
   EXPECT_GT(room_error, 500.0);
+}
+
+// Inner cross-validation must find the relative frame here without seeing a test pair: each
+// training recording is in another place, so leaving one out is the same situation as a new
+// place, where the room frame fails by metres (above). Scores do not depend on the threads.
+TEST(InnerCrossValidation, ChoosesTheRelativeFrameForARigidlyAttachedPartner) {
+  std::vector<NamedPair> train = {{"a", make_pair({0, 0, 0}, 0.3, 0.01, 100, 0, 1)},
+                                  {"b", make_pair({2000, 0, -1500}, 2.0, -0.015, 100, 1, 2)},
+                                  {"c", make_pair({-3000, 0, 2500}, -1.2, 0.02, 100, 2, 3)}};
+  const std::vector<int> groups = {0, 1, 2};
+  ResponseOptions response;
+  response.decoder.window_start = WindowStart::ModelPrior;
+  response.smoothing.weights = {1.0};
+  std::vector<ResponseCandidate> candidates = {
+      {"room", options_for(ResponseFrame::Room), response},
+      {"relative", options_for(ResponseFrame::Relative), response}};
+  const CandidateSelection one = select_by_inner_cross_validation(train, groups, candidates, 2, 1);
+  EXPECT_EQ(one.chosen, 1u);
+  ASSERT_EQ(one.scores.size(), 2u);
+  EXPECT_EQ(one.scores[1].name, "relative");
+  EXPECT_LT(one.scores[1].inner_error_mm, 30.0);
+  EXPECT_GT(one.scores[0].inner_error_mm, 500.0);
+  const CandidateSelection two = select_by_inner_cross_validation(train, groups, candidates, 2, 2);
+  EXPECT_EQ(two.chosen, one.chosen);
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    EXPECT_EQ(two.scores[c].inner_error_mm, one.scores[c].inner_error_mm);
+  // Listed the other way round, the choice follows the candidate, not the position.
+  std::swap(candidates[0], candidates[1]);
+  EXPECT_EQ(select_by_inner_cross_validation(train, groups, candidates, 2, 1).chosen, 0u);
+}
+
+TEST(InnerCrossValidation, RejectsOneGroupAndMismatchedSizes) {
+  const std::vector<NamedPair> train = {{"a", make_pair({0, 0, 0}, 0.3, 0.01, 60, 0, 1)},
+                                        {"b", make_pair({900, 0, 0}, 0.1, 0.01, 60, 1, 2)}};
+  const std::vector<ResponseCandidate> candidates = {
+      {"room", options_for(ResponseFrame::Room), ResponseOptions{}}};
+  EXPECT_THROW(select_by_inner_cross_validation(train, {4, 4}, candidates), InvalidArgument);
+  EXPECT_THROW(select_by_inner_cross_validation(train, {0}, candidates), InvalidArgument);
+  EXPECT_THROW(select_by_inner_cross_validation(train, {0, 1}, {}), InvalidArgument);
 }
 
 // body_from_room by hand: A's root at (1000, 900, 2000); frame 0 faces +X (left shoulder towards

@@ -140,6 +140,20 @@ TEST(Response, BaselinesByHand) {
   EXPECT_DOUBLE_EQ(nn.positions_mm(3, 2), 910.0);
 }
 
+// The nearest neighbour is found in A's full pose space, not in the model's kept dimensions: a
+// training frame that agrees with the input on the kept axis but lies 50 mm off it on another
+// loses to one 0.9 mm away.
+TEST(Response, NearestNeighbourBaselineUsesTheFullPose) {
+  DualHmmParts p = tiny_model().parts();
+  p.a_frames = Eigen::MatrixXd::Zero(4, 3);
+  p.a_frames.col(0) << 0, 1, 100, 101;
+  p.a_frames(1, 2) = 50.0;  // frame 1: (1, 0, 50), equal to (1, 0, 0) in the reduced rows
+  const DualHmm model(std::move(p));
+  const MotionClip nn = nearest_neighbour_baseline(model, input_a());
+  EXPECT_DOUBLE_EQ(nn.positions_mm(0, 2), 500.0);  // frame 0, not frame 1 (510)
+  EXPECT_DOUBLE_EQ(nn.positions_mm(3, 2), 910.0);
+}
+
 TEST(Response, BadInputsGiveClearErrors) {
   const DualHmm model = tiny_model();
   const ResponseOptions options;

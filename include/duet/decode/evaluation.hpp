@@ -66,6 +66,37 @@ PairEvaluation evaluate_pair(const DualHmm& model, const NamedPair& test,
 /// "nearest_neighbour" name the baselines). Throws InvalidArgument for an unknown name.
 double pooled_mean_error_mm(const std::vector<PairEvaluation>& pairs, const std::string& name);
 
+/// A training configuration that inner cross-validation may choose (beyond SPEC: issue #4
+/// asks which combination of frame, trellis and model wins, and that must be decided without
+/// looking at the held-out pair). `name` is its key in reports, e.g. "room/diag/7".
+struct ResponseCandidate {
+  std::string name;
+  DualHmmOptions training;
+  ResponseOptions response;  ///< trellis and smoothing; the decoders are the settings' own
+};
+
+struct CandidateScore {
+  std::string name;
+  double inner_error_mm = 0.0;  ///< pooled over the inner folds and the settings
+};
+
+struct CandidateSelection {
+  std::size_t chosen = 0;              ///< index into the candidates
+  std::vector<CandidateScore> scores;  ///< one per candidate, in their order
+};
+
+/// Leave-one-group-out over the TRAINING pairs only: for each candidate, each group
+/// (`groups[i]` is pair i's, e.g. the pair of people) is held out in turn, a model trained on
+/// the others with the candidate's options, and the held-out pairs decoded with every setting
+/// of evaluation_settings(candidate.response, capped_latency). A candidate's score is the mean
+/// over those settings of their frame-weighted error; the least score wins (ties: the first).
+/// Candidates run on `threads` threads (0: all cores); the result does not depend on it.
+/// Throws InvalidArgument for fewer than 2 groups, no candidates or mismatched sizes, and
+/// passes on a training error with the candidate's name.
+CandidateSelection select_by_inner_cross_validation(
+    const std::vector<NamedPair>& pairs, const std::vector<int>& groups,
+    const std::vector<ResponseCandidate>& candidates, int capped_latency = 2, int threads = 0);
+
 /// Pairs [0, split) frames of `pair` and [split, end) as a train/test split of one recording
 /// (the CMU squats have a single pair). Throws InvalidArgument unless 0 < split < frames.
 std::pair<TrainingPair, TrainingPair> split_pair(const TrainingPair& pair, Eigen::Index split);

@@ -99,7 +99,8 @@ Eigen::VectorXd per_frame_error_mm(const Eigen::Ref<const Eigen::MatrixXd>& gene
 /// Baseline 1: B's mean training pose at every frame (in the model's frame, mapped back to the
 /// room through A's body frame when the model is Relative).
 MotionClip mean_pose_baseline(const DualHmm& model, const MotionClip& a);
-/// Baseline 2: for each input frame the training A frame nearest in A's eigenspace (Euclidean),
+/// Baseline 2: for each input frame the training A frame nearest in A's full pose space
+/// (Euclidean, model frame; the same whatever dimensions the model keeps),
 /// copied to its full-space B frame (mapped back likewise).
 MotionClip nearest_neighbour_baseline(const DualHmm& model, const MotionClip& a);
 

@@ -73,11 +73,13 @@ struct TrainingPair {
 ///
 /// Layout: N training frames = all pairs concatenated in order. `a_reduced` N × k_A and
 /// `b_reduced` N × k_B are the frames in the eigenspaces; `b_frames` N × 3P_B the full-space B
-/// poses in the model's frame (mm); `next_frame(t)` is t + 1 within the same pair, t itself at a
-/// pair's last frame; `clusters[i]` lists the training frames (indices into those rows) of
-/// state i, never empty. `mean_b_pose` (3P_B, model frame, mm) is B's mean training pose.
-/// λ: `initial` π (n), `transition` A(i, j) = P(j at t + 1 | i at t), `emission_b` Σ_B, μ_B
-/// (k_B-dimensional), `emission_a` μ_A, Σ_A (k_A-dimensional).
+/// poses in the model's frame (mm), `a_frames` N × 3P_A A's (for the nearest-neighbour baseline,
+/// which must not depend on how many dimensions the model keeps; a hand-set model or an older
+/// file may leave it empty: it is then rebuilt from `a_reduced`); `next_frame(t)` is t + 1 within
+/// the same pair, t itself at a pair's last frame; `clusters[i]` lists the training frames (indices
+/// into those rows) of state i, never empty. `mean_b_pose` (3P_B, model frame, mm) is B's mean
+/// training pose. λ: `initial` π (n), `transition` A(i, j) = P(j at t + 1 | i at t), `emission_b`
+/// Σ_B, μ_B (k_B-dimensional), `emission_a` μ_A, Σ_A (k_A-dimensional).
 struct DualHmmParts {
   std::vector<std::string> point_names_a, point_names_b;
   double fps = 30.0;
@@ -88,7 +90,7 @@ struct DualHmmParts {
   Eigen::VectorXd initial;
   Eigen::MatrixXd transition;
   GaussianEmission emission_a, emission_b;
-  Eigen::MatrixXd a_reduced, b_reduced, b_frames;
+  Eigen::MatrixXd a_reduced, b_reduced, b_frames, a_frames;
   Eigen::VectorXi next_frame;
   std::vector<std::vector<Eigen::Index>> clusters;
   Eigen::VectorXd mean_b_pose;
