@@ -4,10 +4,12 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include "duet/io/error.hpp"
+#include "duet/io/pose_csv.hpp"
 
 namespace duet::cli {
 
@@ -73,18 +75,36 @@ ProgressBar::~ProgressBar() {
   if (tty_ && last_printed_ >= 0 && !finished_) fmt::print(stderr, "\n");
 }
 
+std::vector<std::string> split_fields(const std::string& text) {
+  // A manual scan rather than getline: getline drops a trailing empty field ("3,4,").
+  std::vector<std::string> fields;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', begin);
+    fields.push_back(
+        text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin));
+    if (comma == std::string::npos) return fields;
+    begin = comma + 1;
+  }
+}
+
+bool parse_number_list(const std::string& text, std::size_t count, std::vector<double>& values) {
+  const std::vector<std::string> fields = split_fields(text);
+  if (fields.size() != count) return false;
+  values.assign(count, 0.0);
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!text_table::parse_double(fields[i], values[i]) || !std::isfinite(values[i])) return false;
+  }
+  return true;
+}
+
 std::vector<long> parse_integer_list(const std::string& text, const std::string& option,
                                      long min_value) {
   if (text.empty()) {
     throw InvalidArgument(fmt::format("{}: empty list (expected integers n1,n2,…)", option));
   }
   std::vector<long> out;
-  std::size_t begin = 0;
-  // A manual scan rather than getline: getline drops a trailing empty field ("3,4,").
-  while (true) {
-    const std::size_t comma = text.find(',', begin);
-    const std::string field =
-        text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+  for (const std::string& field : split_fields(text)) {
     long value = 0;
     std::size_t used = 0;
     try {
@@ -104,8 +124,6 @@ std::vector<long> parse_integer_list(const std::string& text, const std::string&
                                         out.size() + 1, text, min_value));
     }
     out.push_back(value);
-    if (comma == std::string::npos) break;
-    begin = comma + 1;
   }
   return out;
 }

@@ -70,6 +70,12 @@ struct FolderGuard {
   ~FolderGuard();
 };
 
+/// The fields of a comma-separated text, empty ones kept ("3,4," → "3", "4", "").
+std::vector<std::string> split_fields(const std::string& text);
+/// Parses exactly `count` comma-separated finite numbers ("x,y,z", "x,y,w,h") into `values`;
+/// false (values unspecified) otherwise.
+bool parse_number_list(const std::string& text, std::size_t count, std::vector<double>& values);
+
 /// Parses a comma-separated list of integers such as `--split 46,97,133` or
 /// `--states-per-part 15,11,19` (SPEC §8). Every field must be a whole integer ≥ `min_value`.
 /// Throws InvalidArgument naming `option`, the bad field and what was expected; an empty text

@@ -56,26 +56,13 @@ std::vector<TrainingPair> pairs_of(const std::vector<NamedPair>& named) {
   return out;
 }
 
-std::vector<std::string> split_words(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t comma = text.find(',', start);
-    out.push_back(
-        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
 // The grid of --select: every frame × covariance × dims, and for the relative frame every
 // heading average. The other training options are the command line's.
 std::vector<ResponseCandidate> selection_grid(const EvalRespondArgs& a, const DualHmmOptions& base,
                                               const ResponseOptions& response,
                                               std::vector<std::string>& problems) {
-  const auto frames = split_words(a.select_frames);
-  const auto covariances = split_words(a.select_covariances);
+  const auto frames = split_fields(a.select_frames);
+  const auto covariances = split_fields(a.select_covariances);
   const auto dims = parse_integer_list(a.select_dims, "--select-dims", 1, problems);
   const auto headings =
       parse_integer_list(a.select_heading_frames, "--select-heading-frames", 1, problems);

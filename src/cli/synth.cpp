@@ -57,14 +57,9 @@ bool is_video_path(const fs::path& path) {
 
 // Parses "a,b,c" into exactly three finite numbers; false otherwise.
 bool parse_triple(const std::string& text, std::array<double, 3>& values) {
-  std::size_t start = 0;
-  for (int i = 0; i < 3; ++i) {
-    const std::size_t comma = text.find(',', start);
-    if ((i < 2) != (comma != std::string::npos)) return false;
-    const std::string field = text.substr(start, i < 2 ? comma - start : std::string::npos);
-    if (!text_table::parse_double(field, values[i])) return false;
-    start = comma + 1;
-  }
+  std::vector<double> v;
+  if (!parse_number_list(text, 3, v)) return false;
+  std::copy(v.begin(), v.end(), values.begin());
   return true;
 }
 

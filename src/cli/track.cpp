@@ -59,25 +59,6 @@ struct TrackArgs {
   bool json = false;
 };
 
-// Parses exactly `count` comma-separated finite numbers.
-bool parse_numbers(const std::string& text, std::size_t count, std::vector<double>& values) {
-  values.clear();
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', start);
-    double v = 0.0;
-    if (!text_table::parse_double(
-            text.substr(start, comma == std::string::npos ? std::string::npos : comma - start),
-            v)) {
-      return false;
-    }
-    values.push_back(v);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return values.size() == count;
-}
-
 bool is_video_path(const fs::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -97,9 +78,9 @@ void validate(const TrackArgs& a) {
   std::vector<double> v;
   if (a.follow != -1.0 && !(a.follow >= 0.0 && a.follow <= 10.0))
     problems += fmt::format("; --follow wants a margin in [0, 10], got {}", a.follow);
-  if (!a.roi.empty() && (!parse_numbers(a.roi, 4, v) || v[2] <= 0 || v[3] <= 0))
+  if (!a.roi.empty() && (!parse_number_list(a.roi, 4, v) || v[2] <= 0 || v[3] <= 0))
     problems += fmt::format("; --roi wants x,y,w,h in pixels (w, h > 0), got '{}'", a.roi);
-  if (!a.init.empty() && !parse_numbers(a.init, 3, v))
+  if (!a.init.empty() && !parse_number_list(a.init, 3, v))
     problems += fmt::format("; --init wants x,z,heading (mm, mm, degrees), got '{}'", a.init);
   if (a.method != "horprasert" && a.method != "mog2")
     problems += fmt::format("; --method is horprasert or mog2, got '{}'", a.method);
@@ -188,7 +169,7 @@ void run(const TrackArgs& a) {
   cv::Rect roi;
   std::vector<double> v;
   if (!a.roi.empty()) {
-    parse_numbers(a.roi, 4, v);
+    parse_number_list(a.roi, 4, v);
     roi = cv::Rect(static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]),
                    static_cast<int>(v[3])) &
           cv::Rect(0, 0, camera.width, camera.height);
@@ -229,7 +210,7 @@ void run(const TrackArgs& a) {
     const TrackingObservation observation = make_observation(frame_edges ? frame : cv::Mat(), mask);
     if (poses.empty()) {
       if (!a.init.empty()) {
-        parse_numbers(a.init, 3, v);
+        parse_number_list(a.init, 3, v);
         BodyState start = tracker.state_from_silhouette(observation);
         start.x_mm = v[0];
         start.z_mm = v[1];
