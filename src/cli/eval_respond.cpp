@@ -34,7 +34,7 @@ struct EvalRespondArgs {
   ResponseFlags response;
   std::string plot;
   bool json = false;
-  // --select: inner cross-validation over this grid (README "Choosing the response model").
+  // --select: inner cross-validation over this grid (README "Results", Response).
   bool select = false;
   std::string select_frames = "room,relative";
   std::string select_covariances = "full,diag";
@@ -61,6 +61,7 @@ std::vector<TrainingPair> pairs_of(const std::vector<NamedPair>& named) {
 std::vector<ResponseCandidate> selection_grid(const EvalRespondArgs& a, const DualHmmOptions& base,
                                               const ResponseOptions& response,
                                               std::vector<std::string>& problems) {
+  const std::size_t known = problems.size();
   const auto frames = split_fields(a.select_frames);
   const auto covariances = split_fields(a.select_covariances);
   const auto dims = parse_integer_list(a.select_dims, "--select-dims", 1, problems);
@@ -73,6 +74,7 @@ std::vector<ResponseCandidate> selection_grid(const EvalRespondArgs& a, const Du
     if (c != "full" && c != "diag")
       problems.push_back(fmt::format("--select-covariances: '{}' is not full or diag", c));
   std::vector<ResponseCandidate> grid;
+  if (problems.size() != known) return grid;  // a bad list: no grid, the problems say why
   for (const auto& f : frames) {
     for (const auto& c : covariances) {
       for (const long k : dims) {
@@ -80,7 +82,7 @@ std::vector<ResponseCandidate> selection_grid(const EvalRespondArgs& a, const Du
         for (const long h : heading_choices) {
           ResponseCandidate candidate;
           candidate.training = base;
-          if (f == "room" || f == "relative") candidate.training.frame = parse_response_frame(f);
+          candidate.training.frame = parse_response_frame(f);
           candidate.training.hmm.covariance =
               c == "diag" ? CovarianceType::Diagonal : CovarianceType::Full;
           candidate.training.eigenspace.dims = static_cast<int>(k);
