@@ -250,10 +250,11 @@ TEST_F(RespondCli, EvalRespondReportsEveryDecoderBaselinesAndThePathCheck) {
 // reported is the chosen one (its dims and frame).
 TEST_F(RespondCli, EvalRespondSelectReportsTheGridAndTrainsTheChosenCandidate) {
   nlohmann::json result;
+  // Rocket at 10 frames/s with 3 states: small enough for the sanitizer build (16 trainings).
   ASSERT_EQ(run_json("eval respond --hhi " + quoted(data_dir() / "hhi") +
-                         " --action shaking --leave-out-pair 4 --lenient --states 4 --iterations 3"
-                         " --select --select-frames room,relative --select-covariances diag"
-                         " --select-dims 2,4 --json",
+                         " --action rocket --leave-out-pair 4 --lenient --states 3 --iterations 3"
+                         " --fps 10 --select --select-frames room,relative"
+                         " --select-covariances diag --select-dims 2,4 --json",
                      result),
             0);
   const auto& selection = result["selection"];
