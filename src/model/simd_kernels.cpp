@@ -58,17 +58,6 @@ namespace avx2 {
 #define VMUL(a, b) _mm256_mul_pd((a), (b))
 #define VADD(a, b) _mm256_add_pd((a), (b))
 #include "simd_kernels_body.inc"
-#undef DUET_TARGET
-#undef VEC
-#undef W
-#undef JMAX
-#undef VZERO
-#undef VLOAD
-#undef VSTORE
-#undef VSET1
-#undef VFMA
-#undef VMUL
-#undef VADD
 }  // namespace avx2
 
 namespace avx512 {
@@ -84,17 +73,6 @@ namespace avx512 {
 #define VMUL(a, b) _mm512_mul_pd((a), (b))
 #define VADD(a, b) _mm512_add_pd((a), (b))
 #include "simd_kernels_body.inc"
-#undef DUET_TARGET
-#undef VEC
-#undef W
-#undef JMAX
-#undef VZERO
-#undef VLOAD
-#undef VSTORE
-#undef VSET1
-#undef VFMA
-#undef VMUL
-#undef VADD
 }  // namespace avx512
 
 // exp(x) for x ≤ 0 (Cephes exp.c: x = k ln 2 + r, e^r by a Padé form, times 2^k); x below −708

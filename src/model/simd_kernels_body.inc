@@ -1,7 +1,8 @@
 // The vectorised kernels of simd_kernels.cpp, written once and compiled twice (AVX2/FMA with
 // 4 doubles a register, AVX-512 with 8) by including this file with the macros DUET_TARGET,
 // VEC, W (doubles a register), VZERO, VLOAD, VSTORE, VSET1, VFMA, VMUL, VADD and JMAX (columns
-// sharing loads in outer_accumulate, limited by the register count) defined.
+// sharing loads in outer_accumulate, limited by the register count) defined. It undefines them
+// at its end, so the next instantiation starts clean.
 
 // y[0 .. W·R) = Σ_c x(c) M(0 .. W·R, c): R accumulators held in registers over all columns.
 template <int R>
@@ -222,3 +223,15 @@ DUET_TARGET void whitened_impl(const double* frames, Index count, Index ld, Inde
     out[t] = __builtin_fma(-0.5, sum, log_norm);
   }
 }
+
+#undef DUET_TARGET
+#undef VEC
+#undef W
+#undef JMAX
+#undef VZERO
+#undef VLOAD
+#undef VSTORE
+#undef VSET1
+#undef VFMA
+#undef VMUL
+#undef VADD
