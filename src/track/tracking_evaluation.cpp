@@ -81,24 +81,6 @@ Camera default_evaluation_camera(const MotionClip& clip, int width_px) {
   return look_at_camera(width_px, width_px * 3 / 4, 300.0 * width_px / 320.0, centre, target);
 }
 
-namespace {
-
-// Mean 3D distance over the vertices finite in both (NaN when none is).
-double mean_distance_mm(const BodyVertexMatrix& a, const BodyVertexMatrix& b) {
-  double sum = 0.0;
-  int count = 0;
-  for (int v = 0; v < kBodyVertexCount; ++v) {
-    const Eigen::Vector3d d = a.col(v) - b.col(v);
-    if (d.allFinite()) {
-      sum += d.norm();
-      ++count;
-    }
-  }
-  return count > 0 ? sum / count : std::numeric_limits<double>::quiet_NaN();
-}
-
-}  // namespace
-
 TrackingEvaluation evaluate_tracking(const MotionClip& clip, const Camera& camera,
                                      const MotionModel& model,
                                      const BodyTrackerOptions& tracker_options,
@@ -138,16 +120,22 @@ TrackingEvaluation evaluate_tracking(const MotionClip& clip, const Camera& camer
     vertex_of_column.push_back(
         static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin()));
   }
-  result.floor_error_mm.resize(frames);
+  // The floor body and the estimate moved onto the true pelvis, in the same layout, so one
+  // error function (mean_vertex_error_mm) scores all three.
+  MotionClip floor_vertices = result.estimated_vertices;
+  MotionClip aligned_vertices = result.estimated_vertices;
   result.root_error_mm.resize(frames);
-  result.pose_error_mm.resize(frames);
   result.estimate_energy.resize(frames);
   result.floor_energy.resize(frames);
   const auto& vertex_names = body_vertex_names();
-  const auto pelvis_it = std::find(vertex_names.begin(), vertex_names.end(), "pelvis");
-  const int pelvis = static_cast<int>(pelvis_it - vertex_names.begin());
-  const BodyVertexMatrix no_vertices =
-      BodyVertexMatrix::Constant(std::numeric_limits<double>::quiet_NaN());
+  const int pelvis = static_cast<int>(
+      std::find(vertex_names.begin(), vertex_names.end(), "pelvis") - vertex_names.begin());
+  const auto store = [&](MotionClip& into, Eigen::Index f, const BodyVertexMatrix& vertices) {
+    for (std::size_t c = 0; c < vertex_of_column.size(); ++c) {
+      into.positions_mm.row(f).segment<3>(3 * static_cast<Eigen::Index>(c)) =
+          vertices.col(vertex_of_column[c]).transpose();
+    }
+  };
   for (Eigen::Index f = 0; f < frames; ++f) {
     body_cones(body_vertex_matrix(result.truth_vertices, f), tracker_options.body_size, cones);
     RenderedBody rendered = renderer.shade(cones, shading);
@@ -163,23 +151,21 @@ TrackingEvaluation evaluate_tracking(const MotionClip& clip, const Camera& camer
     result.seconds_tracking +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     result.evaluations += tracked.report.evaluations;
-    for (std::size_t c = 0; c < vertex_of_column.size(); ++c) {
-      result.estimated_vertices.positions_mm.row(f).segment<3>(3 * static_cast<Eigen::Index>(c)) =
-          tracked.vertices_mm.col(vertex_of_column[c]).transpose();
-    }
-    const BodyVertexMatrix truth = body_vertex_matrix(result.truth_vertices, f);
+    store(result.estimated_vertices, f, tracked.vertices_mm);
     const BodyState floor_state = tracker.state_from_pose(clip.positions_mm.row(f).transpose());
-    const BodyVertexMatrix floor = tracker.world_vertices(floor_state);
-    result.floor_error_mm[f] = mean_distance_mm(floor, truth);
+    store(floor_vertices, f, tracker.world_vertices(floor_state));
     result.floor_energy[f] = tracker.energy(floor_state, observation);
     result.estimate_energy[f] = tracker.energy(tracked.state, observation);
-    const Eigen::Vector3d offset = truth.col(pelvis) - tracked.vertices_mm.col(pelvis);
-    result.root_error_mm[f] = offset.allFinite() ? offset.norm() : no_vertices(0, 0);
-    const BodyVertexMatrix aligned = tracked.vertices_mm.colwise() + offset;
-    result.pose_error_mm[f] = mean_distance_mm(aligned, truth);
+    const Eigen::Vector3d offset =
+        body_vertex_matrix(result.truth_vertices, f).col(pelvis) - tracked.vertices_mm.col(pelvis);
+    result.root_error_mm[f] =
+        offset.allFinite() ? offset.norm() : std::numeric_limits<double>::quiet_NaN();
+    store(aligned_vertices, f, tracked.vertices_mm.colwise() + offset);
     if (progress) progress(static_cast<long>(f + 1), static_cast<long>(frames));
   }
   result.error_mm = mean_vertex_error_mm(result.estimated_vertices, result.truth_vertices);
+  result.floor_error_mm = mean_vertex_error_mm(floor_vertices, result.truth_vertices);
+  result.pose_error_mm = mean_vertex_error_mm(aligned_vertices, result.truth_vertices);
   result.mean_error_mm = finite_mean(result.error_mm);
   result.median_error_mm = finite_median(result.error_mm);
   return result;
