@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -95,6 +96,13 @@ bool parse_number_list(const std::string& text, std::size_t count, std::vector<d
   for (std::size_t i = 0; i < count; ++i) {
     if (!text_table::parse_double(fields[i], values[i]) || !std::isfinite(values[i])) return false;
   }
+  return true;
+}
+
+bool parse_triple(const std::string& text, std::array<double, 3>& values) {
+  std::vector<double> v;
+  if (!parse_number_list(text, 3, v)) return false;
+  std::copy(v.begin(), v.end(), values.begin());
   return true;
 }
 

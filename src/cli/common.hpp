@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -75,6 +76,8 @@ std::vector<std::string> split_fields(const std::string& text);
 /// Parses exactly `count` comma-separated finite numbers ("x,y,z", "x,y,w,h") into `values`;
 /// false (values unspecified) otherwise.
 bool parse_number_list(const std::string& text, std::size_t count, std::vector<double>& values);
+/// "x,y,z" (a place, a light direction, a colour) as three finite numbers; false otherwise.
+bool parse_triple(const std::string& text, std::array<double, 3>& values);
 
 /// Parses a comma-separated list of integers such as `--split 46,97,133` or
 /// `--states-per-part 15,11,19` (SPEC §8). Every field must be a whole integer ≥ `min_value`.

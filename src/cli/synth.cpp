@@ -55,14 +55,6 @@ bool is_video_path(const fs::path& path) {
   return ext == ".mp4" || ext == ".avi" || ext == ".mkv" || ext == ".mov";
 }
 
-// Parses "a,b,c" into exactly three finite numbers; false otherwise.
-bool parse_triple(const std::string& text, std::array<double, 3>& values) {
-  std::vector<double> v;
-  if (!parse_number_list(text, 3, v)) return false;
-  std::copy(v.begin(), v.end(), values.begin());
-  return true;
-}
-
 void validate(const SynthArgs& args) {
   std::string problems;
   std::array<double, 3> triple{};
