@@ -77,6 +77,32 @@ TEST(DualHmm, JsonRoundTripIsExact) {
   EXPECT_THROW(DualHmm::from_json(broken, "m.duet"), ParseError);
 }
 
+// A file written before A's full frames were stored loads, with them rebuilt from the reduced
+// frames (the synthetic pairs have one point and the model keeps all 3 dimensions, so the
+// rebuild must equal the A frames training stored); a file whose A frames have the wrong size is a
+// clear ParseError.
+TEST(DualHmm, FilesWithoutOrWithBrokenAFramesAreHandled) {
+  std::vector<int> truth;
+  const DualHmm model = DualHmm::train(synthetic_pairs(&truth), small_options());
+  nlohmann::json old = model.to_json();
+  old.erase("a_frames");
+  const DualHmm back = DualHmm::from_json(old, "old.duet");
+  const Eigen::MatrixXd rebuilt =
+      model.parts().eigenspace_a.reconstruct_frames(model.parts().a_reduced);
+  EXPECT_TRUE(back.parts().a_frames.isApprox(rebuilt, 1e-12));
+  nlohmann::json broken = model.to_json();
+  broken["a_frames"]["rows"] = broken["a_frames"]["rows"].get<int>() - 1;
+  auto& data = broken["a_frames"]["data"];
+  for (int c = 0; c < broken["a_frames"]["cols"].get<int>(); ++c) data.erase(data.size() - 1);
+  try {
+    DualHmm::from_json(broken, "m.duet");
+    ADD_FAILURE() << "a short a_frames was accepted";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("full A frames"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("m.duet"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DualHmm, MismatchedPairsGiveClearErrors) {
   std::vector<int> truth;
   auto pairs = synthetic_pairs(&truth);
