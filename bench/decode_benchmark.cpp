@@ -85,11 +85,8 @@ Eigen::MatrixXd input_frames() {
   return p.eigenspace_a.reconstruct_frames(reduced);
 }
 
-void BM_Respond(benchmark::State& state, DecoderKind kind, TrellisRule rule) {
+void run_response(benchmark::State& state, const ResponseOptions& options) {
   const Eigen::MatrixXd a = input_frames();
-  ResponseOptions options;
-  options.decoder.kind = kind;
-  options.trellis.rule = rule;
   for (auto _ : state) {
     ResponseStream stream(model(), options);
     std::size_t out = 0;
@@ -102,6 +99,28 @@ void BM_Respond(benchmark::State& state, DecoderKind kind, TrellisRule rule) {
       static_cast<double>(state.iterations() * a.rows()),
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert, benchmark::Counter::kIs1000);
 }
+void BM_Respond(benchmark::State& state, DecoderKind kind, TrellisRule rule) {
+  ResponseOptions options = thesis_response_options();
+  options.decoder.kind = kind;
+  options.trellis.rule = rule;
+  run_response(state, options);
+}
+// The neighbour mean (the default synthesis): k nearest of the 1600 training frames in A's full
+// pose, then the mean of their B frames; `within` searches the decoded state's cluster only.
+void BM_RespondNeighbours(benchmark::State& state, DecoderKind kind, bool within, int lag) {
+  ResponseOptions options;
+  options.decoder.kind = kind;
+  options.neighbours.k = 20;
+  options.neighbours.within_state = within;
+  options.neighbours.lag_frames = lag;
+  run_response(state, options);
+}
+BENCHMARK_CAPTURE(BM_RespondNeighbours, windowed_all, DecoderKind::Windowed, false, 0)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RespondNeighbours, windowed_all_lag30, DecoderKind::Windowed, false, 30)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RespondNeighbours, windowed_within_state, DecoderKind::Windowed, true, 0)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Respond, standard_dp, DecoderKind::Standard, TrellisRule::ShortestPath)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Respond, windowed_dp, DecoderKind::Windowed, TrellisRule::ShortestPath)

@@ -256,17 +256,17 @@ void run(const DemoArgs& args) {
   MotionModel track_model = train_motion_model(track_clips, track_options, &track_report);
   save_motion_model(out / "track_model.duet", track_model);
 
-  DualTrainFlags dual_flags;
-  dual_flags.states = config.dual_states;
-  dual_flags.dims = 7;
-  dual_flags.seed = args.seed;
-  std::vector<std::string> problems;
-  const DualHmmOptions dual_options = to_options(dual_flags, problems);
-  throw_if_problems(problems);
-  DualHmmReport dual_report;
-  const DualHmm dual =
-      train_dual_reporting({TrainingPair{a_train, b_train}}, dual_options, dual_report);
+  // The response model as `duet train dual` chooses it: on the training half alone (its parts
+  // held out in turn).
+  ResponseChoiceOptions dual_options;
+  dual_options.base.hmm.baum_welch.seed = args.seed;
+  dual_options.threads = args.threads;
+  if (config.dual_states > 0) dual_options.states = {config.dual_states};
+  const ResponseChoice dual_choice = choose_response_reporting(
+      {NamedPair{"squats [:half]", TrainingPair{a_train, b_train}}}, {0}, dual_options);
+  const DualHmm& dual = dual_choice.model;
   dual.save((out / "dual_model.duet").string());
+  std::vector<std::string> problems;
 
   // 2. The footage.
   step(2, "rendering the held-out person A over the street of vtest.avi");
@@ -298,7 +298,7 @@ void run(const DemoArgs& args) {
   ResponseFlags response_flags;
   response_flags.decoder = "windowed";
   response_flags.window = config.window;
-  parts.response = to_options(response_flags, problems);
+  parts.response = to_options(response_flags, recorded_response_options(dual), problems);
   throw_if_problems(problems);
   parts.background = street_background(vtest);
   parts.scene_from_model = scene_from_model;
@@ -380,7 +380,7 @@ void run(const DemoArgs& args) {
     flags.decoder = kind;
     flags.window = config.window;
     std::vector<std::string> p;
-    const ResponseOptions options = to_options(flags, p);
+    const ResponseOptions options = to_options(flags, recorded_response_options(dual), p);
     throw_if_problems(p);
     return per_frame_error_mm(respond(dual, a, options).b.positions_mm, b_true_model);
   };

@@ -40,7 +40,6 @@ struct EvalRespondArgs {
   std::string select_covariances = "full,diag";
   std::string select_dims = "3,5,7";
   std::string select_heading_frames = "100000";
-  int threads = 0;
 };
 
 struct Split {
@@ -129,8 +128,15 @@ Split read_split(const EvalRespondArgs& a) {
   return split;
 }
 
+nlohmann::json split_json(const ErrorSplit& s) {
+  return {{"placement_mm", s.placement_mm}, {"pose_mm", s.pose_mm},
+          {"lag_frames", s.lag_frames},     {"lagged_error_mm", s.lagged_error_mm},
+          {"jump_mm", s.jump_mm},           {"truth_jump_mm", s.truth_jump_mm}};
+}
+
 nlohmann::json curve_json(const ErrorCurve& curve) {
   return {{"mean_error_mm", curve.mean_error_mm},
+          {"split", split_json(curve.split)},
           {"per_frame_error_mm",
            std::vector<double>(curve.per_frame_error_mm.data(),
                                curve.per_frame_error_mm.data() + curve.per_frame_error_mm.size())}};
@@ -139,8 +145,8 @@ nlohmann::json curve_json(const ErrorCurve& curve) {
 std::vector<PlotSeries> series_of(const PairEvaluation& pair) {
   std::vector<PlotSeries> series;
   for (const auto& d : pair.decoders) series.push_back({d.name, d.error.per_frame_error_mm});
-  series.push_back({"mean_pose", pair.mean_pose_baseline.per_frame_error_mm});
-  series.push_back({"nearest_neighbour", pair.nearest_neighbour_baseline.per_frame_error_mm});
+  for (const auto& name : baseline_names())
+    series.push_back({name, curve_of(pair, name).per_frame_error_mm});
   return series;
 }
 
@@ -169,8 +175,10 @@ void write_plots(const std::filesystem::path& dir, const PairEvaluation& pair) {
 void run(const EvalRespondArgs& a) {
   std::vector<std::string> problems;
   check_pair_read_flags(a.read, problems);
-  const DualHmmOptions train_options = to_options(a.train, problems);
-  const ResponseOptions base = to_options(a.response, problems);
+  const ResponseChoiceOptions choice_options = to_choice_options(a.train, problems);
+  DualHmmOptions train_options = choice_options.base;
+  train_options.hmm.states = a.train.states.value_or(12);
+  to_options(a.response, ResponseOptions{}, problems);
   if (a.hhi.empty() != a.action.empty() || (!a.hhi.empty() && a.leave_out_pair < 0)) {
     problems.push_back("--hhi, --action and --leave-out-pair go together");
   }
@@ -178,10 +186,12 @@ void run(const EvalRespondArgs& a) {
     problems.push_back(fmt::format("--split-at must be in (0, 1), got {}", a.split_at));
   }
   if (a.capped_latency < 0) problems.push_back("--cap must be ≥ 0");
-  if (a.threads < 0) problems.push_back(fmt::format("--threads must be ≥ 0, got {}", a.threads));
-  const std::vector<ResponseCandidate> grid = a.select
-                                                  ? selection_grid(a, train_options, base, problems)
-                                                  : std::vector<ResponseCandidate>{};
+
+  const std::vector<ResponseCandidate> grid =
+      a.select
+          ? selection_grid(a, train_options,
+                           to_options(a.response, thesis_response_options(), problems), problems)
+          : std::vector<ResponseCandidate>{};
   throw_if_problems(problems);
   const Split split = read_split(a);
   if (split.train.empty() || split.test.empty()) {
@@ -190,21 +200,26 @@ void run(const EvalRespondArgs& a) {
         "--hhi/--action/--leave-out-pair)");
   }
 
-  DualHmmOptions chosen_options = train_options;
+  DualHmm model;
   nlohmann::json selection_json;
   if (a.select) {
     ProgressBar bar(fmt::format("inner cross-validation of {} candidates", grid.size()), 1);
     const CandidateSelection selection = select_by_inner_cross_validation(
-        split.train, split.train_groups, grid, a.capped_latency, a.threads);
+        split.train, split.train_groups, grid, a.capped_latency, a.train.threads);
     bar.finish();
-    chosen_options = grid[selection.chosen].training;
     nlohmann::json scores = nlohmann::json::array();
     for (const auto& score : selection.scores)
       scores.push_back({{"candidate", score.name}, {"inner_error_mm", score.inner_error_mm}});
     selection_json = {{"chosen", grid[selection.chosen].name}, {"scores", scores}};
+    model = DualHmm::train(pairs_of(split.train), grid[selection.chosen].training);
+    model.record_choice(to_json(grid[selection.chosen].response), selection_json);
+  } else {
+    // What `duet train dual` does: the choice made on the training pairs alone.
+    model = choose_response_reporting(split.train, split.train_groups, choice_options).model;
+    selection_json = model.parts().selection;
   }
-  DualHmmReport report;
-  const DualHmm model = train_dual_reporting(pairs_of(split.train), chosen_options, report);
+  const ResponseOptions base = to_options(a.response, recorded_response_options(model), problems);
+  throw_if_problems(problems);
   const std::vector<DecoderSetting> settings = evaluation_settings(base, a.capped_latency);
   std::vector<PairEvaluation> results;
   ProgressBar bar("evaluating", static_cast<long>(split.test.size()));
@@ -218,7 +233,7 @@ void run(const EvalRespondArgs& a) {
   std::vector<std::string> names;
   for (const auto& s : settings) names.push_back(s.name);
   std::vector<std::string> all_names = names;
-  all_names.insert(all_names.end(), {"mean_pose", "nearest_neighbour"});
+  all_names.insert(all_names.end(), baseline_names().begin(), baseline_names().end());
   bool all_paths_equal = true;
   nlohmann::json pairs = nlohmann::json::array();
   for (const auto& r : results) {
@@ -237,36 +252,38 @@ void run(const EvalRespondArgs& a) {
                      {"decoders", decoders},
                      {"baselines",
                       {{"mean_pose", curve_json(r.mean_pose_baseline)},
-                       {"nearest_neighbour", curve_json(r.nearest_neighbour_baseline)}}},
+                       {"nearest_neighbour", curve_json(r.nearest_neighbour_baseline)},
+                       {"knn_mean", curve_json(r.nearest_neighbours_mean_baseline)}}},
                      {"online_path_equals_offline", r.online_path_equals_offline}});
   }
   nlohmann::json summary = nlohmann::json::object();
-  for (const auto& n : all_names) summary[n] = pooled_mean_error_mm(results, n);
+  nlohmann::json splits = nlohmann::json::object();
+  for (const auto& n : all_names) {
+    summary[n] = pooled_mean_error_mm(results, n);
+    splits[n] = split_json(pooled_error_split(results, n));
+  }
   const nlohmann::json out = {{"model",
                                {{"states", model.states()},
                                 {"dims_a", model.dims_a()},
                                 {"dims_b", model.dims_b()},
                                 {"frame", to_string(model.parts().frame)},
                                 {"training_pairs", split.train.size()},
-                                {"iterations", report.baum_welch.iterations}}},
-                              {"response",
-                               {{"trellis", to_string(base.trellis.rule)},
-                                {"trellis_weight", base.trellis.smoothness_weight},
-                                {"window", base.decoder.window},
-                                {"smooth", base.smoothing.weights}}},
+                                {"knn_baseline_k", knn_baseline_k(model)}}},
+                              {"response", to_json(base)},
                               {"test_pairs", pairs},
                               {"selection", selection_json},
                               {"mean_error_mm", summary},
+                              {"error_split", splits},
                               {"online_path_equals_offline", all_paths_equal}};
   if (a.json) {
     print_json(out);
     return;
   }
-  if (a.select)
-    fmt::print("inner cross-validation chose {}\n", selection_json["chosen"].get<std::string>());
-  fmt::print("dual HMM: {} states, {} dims, {} frame, {} training pairs; trellis {}\n",
+  if (selection_json.is_object() && selection_json.contains("chosen"))
+    fmt::print("chosen on the training pairs: {}\n", selection_json["chosen"].get<std::string>());
+  fmt::print("dual HMM: {} states, {} dims, {} frame, {} training pairs; synthesis {}\n",
              model.states(), model.dims_b(), to_string(model.parts().frame), split.train.size(),
-             to_string(base.trellis.rule));
+             to_string(base.synthesis));
   fmt::print("{:<40}", "mean error (mm)");
   for (const auto& n : all_names) fmt::print(" {:>17}", n);
   fmt::print("\n");
@@ -277,6 +294,17 @@ void run(const EvalRespondArgs& a) {
   }
   fmt::print("{:<40}", "all test frames");
   for (const auto& n : all_names) fmt::print(" {:>17.1f}", summary[n].get<double>());
+  fmt::print("\n{:<40}", "  placement / pose / lag (frames)");
+  for (const auto& n : all_names) {
+    const ErrorSplit sp = pooled_error_split(results, n);
+    fmt::print(" {:>17}",
+               fmt::format("{:.0f}/{:.0f}/{}", sp.placement_mm, sp.pose_mm, sp.lag_frames));
+  }
+  fmt::print("\n{:<40}", "  jump per frame (truth)");
+  for (const auto& n : all_names) {
+    const ErrorSplit sp = pooled_error_split(results, n);
+    fmt::print(" {:>17}", fmt::format("{:.1f} ({:.1f})", sp.jump_mm, sp.truth_jump_mm));
+  }
   fmt::print("\nonline path equals offline Viterbi on every test input: {}\n",
              all_paths_equal ? "yes" : "NO");
 }
@@ -285,8 +313,10 @@ void setup(CLI::App& root) {
   auto args = std::make_shared<EvalRespondArgs>();
   auto* command = eval_command(root)->add_subcommand(
       "respond",
-      "Train a dual model, generate B for held-out pairs with every decoder, report errors (mm) "
-      "beside the mean-pose and nearest-neighbour baselines (SPEC §6)");
+      "Train a response model as `train dual` does (its choice made on the training pairs "
+      "only), generate B for held-out pairs with every decoder, and report the errors (mm), "
+      "split into placement, pose, lag and jumpiness, beside three baselines: B's mean pose, "
+      "the nearest neighbour and the mean of the k nearest");
   command->add_option("--train-pair", args->train_pairs, "A_FILE B_FILE to train on (repeatable)");
   command->add_option("--test-pair", args->test_pairs, "A_FILE B_FILE to test on (repeatable)");
   command->add_option("--split-pair", args->split_pairs,
@@ -301,8 +331,8 @@ void setup(CLI::App& root) {
   command->add_option("--cap", args->capped_latency, "latency cap of the capped online decoder")
       ->capture_default_str();
   add_pair_read_flags(command, args->read);
-  add_dual_train_flags(command, args->train, /*states_required=*/false);
-  add_response_flags(command, args->response, /*with_decoder=*/false);
+  add_dual_train_flags(command, args->train);
+  add_response_flags(command, args->response, /*with_decoder=*/false, /*with_synthesis=*/false);
   command->add_flag("--select", args->select,
                     "choose frame, covariance and dimensions by leave-one-pair-of-people-out "
                     "cross-validation on the training pairs only (other options as given)");
@@ -318,9 +348,7 @@ void setup(CLI::App& root) {
                    "--select: relative frame's heading averages to try (100000: the whole input "
                    "so far)")
       ->capture_default_str();
-  command->add_option("--threads", args->threads,
-                      "--select: threads over the candidates (0 = all cores; the choice does not "
-                      "change)");
+
   command->add_option("--plot", args->plot, "folder for per-frame error CSVs and PNG plots");
   command->add_flag("--json", args->json, "print the results as JSON");
   command->callback([args] { run(*args); });

@@ -53,6 +53,32 @@ void run(const ShowArgs& a) {
     fmt::print("  training     {} frames, {} iterations\n", t.value("frames", 0),
                t.value("iterations", 0));
   }
+  if (file.body.contains("frame") && file.body.at("frame").is_string())
+    fmt::print("  frame        {}\n", file.body.at("frame").get<std::string>());
+  if (file.body.contains("initial") && file.body.at("initial").is_array())
+    fmt::print("  states       {}\n", file.body.at("initial").size());
+  // A dual model's recorded answer and the choice that made it (older files have neither).
+  if (file.body.contains("response")) {
+    const auto& r = file.body.at("response");
+    const auto& n = r.value("neighbours", nlohmann::json::object());
+    fmt::print("  response     {} synthesis", r.value("synthesis", std::string("?")));
+    if (r.value("synthesis", std::string()) == "neighbours")
+      fmt::print(", {} neighbours{}, lag {} frames", n.value("k", 0),
+                 n.value("within_state", false) ? " within the decoded state" : "",
+                 n.value("lag_frames", 0));
+    fmt::print("; decoder {}\n", r.value("decoder", std::string("?")));
+  }
+  if (file.body.contains("selection") && file.body.at("selection").is_object()) {
+    const auto& s = file.body.at("selection");
+    fmt::print("  chosen       {} ({} over {} inner folds, {} candidates)\n",
+               s.value("chosen", std::string("?")), s.value("inner_validation", std::string("?")),
+               s.value("folds", 0), s.contains("candidates") ? s.at("candidates").size() : 0);
+    if (s.contains("candidates")) {
+      for (const auto& c : s.at("candidates"))
+        fmt::print("    {:<32} {:8.1f} mm\n", c.value("candidate", std::string("?")),
+                   c.value("inner_error_mm", 0.0));
+    }
+  }
 }
 
 void setup(CLI::App& root) {

@@ -1,5 +1,6 @@
-// `duet respond`: person A's poses in, the character B's out, through a dual model (issue #4,
-// SPEC §6) — a whole file at once, or a live stream of pose-CSV lines on standard input.
+// `duet respond`: person A's poses in, the character B's out, through a dual model and the
+// settings it recorded (each flag overrides one) — a whole file at once, or a live stream of
+// pose-CSV lines on standard input.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -205,7 +206,8 @@ void run_stream(const DualHmm& model, const ResponseOptions& options) {
 
 void run(const RespondArgs& a) {
   std::vector<std::string> problems;
-  const ResponseOptions options = to_options(a.response, problems);
+  // The flags are checked before the model is read (exit 2 for a bad flag, whatever the file).
+  to_options(a.response, ResponseOptions{}, problems);
   if (a.drop_first < 0) problems.push_back("--drop-first must be ≥ 0");
   if (!a.stream && a.input.empty()) problems.push_back("--input is required (or --stream)");
   if (!a.stream && a.out.empty()) problems.push_back("--out is required (or --stream)");
@@ -219,6 +221,10 @@ void run(const RespondArgs& a) {
   }
   throw_if_problems(problems);
   const DualHmm model = DualHmm::load(a.model);
+  // The model's recorded settings, each flag given overriding its own.
+  const ResponseOptions options =
+      to_options(a.response, recorded_response_options(model), problems);
+  throw_if_problems(problems);
   if (a.stream) {
     run_stream(model, options);
   } else {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
@@ -87,37 +88,29 @@ std::vector<NamedPair> read_hhi_pairs(const std::filesystem::path& root, const s
   return out;
 }
 
-void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags, bool states_required) {
-  auto* states = command->add_option("--states", flags.states, "hidden states N");
-  if (states_required) {
-    states->required();
-  } else {
-    flags.states = 12;
-    states->capture_default_str();
-  }
-  auto* energy = command
-                     ->add_option("--energy", flags.energy,
-                                  "keep the fewest PCA dimensions holding this energy share")
-                     ->capture_default_str();
-  command->add_option("--dims", flags.dims, "keep exactly this many PCA dimensions")
+void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags) {
+  command->add_option("--states", flags.states,
+                      "hidden states N (default: chosen among 8 and 16 on the training pairs)");
+  auto* energy = command->add_option("--energy", flags.energy,
+                                     "keep the fewest PCA dimensions holding this energy share");
+  command->add_option("--dims", flags.dims, "keep exactly this many PCA dimensions (default 7)")
       ->excludes(energy);
   command->add_option("--seed", flags.seed, "seed of every random choice")->capture_default_str();
   command
       ->add_option("--frame", flags.frame,
-                   "model coordinates: room, or B relative to A's body at each frame")
-      ->check(CLI::IsMember({"room", "relative"}))
-      ->capture_default_str();
-  command
-      ->add_option("--heading-frames", flags.heading_frames,
-                   "relative frame: A's heading is its mean facing over this many frames (causal)")
-      ->capture_default_str();
+                   "model coordinates: room, or B relative to A's body at each frame (default: "
+                   "chosen on the training pairs)")
+      ->check(CLI::IsMember({"room", "relative"}));
+  command->add_option(
+      "--heading-frames", flags.heading_frames,
+      "relative frame: A's heading is its mean facing over this many frames (causal; default "
+      "the whole input so far)");
   command
       ->add_option("--transition-floor", flags.transition_floor,
                    "raise every transition probability to at least this after each EM step")
       ->capture_default_str();
-  command->add_option("--covariance", flags.covariance, "state covariance")
-      ->check(CLI::IsMember({"full", "diag"}))
-      ->capture_default_str();
+  command->add_option("--covariance", flags.covariance, "state covariance (default diag)")
+      ->check(CLI::IsMember({"full", "diag"}));
   command->add_option("--iterations", flags.iterations, "Baum–Welch iteration cap")
       ->capture_default_str();
   command
@@ -126,84 +119,121 @@ void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags, bool states_
       ->capture_default_str();
   command->add_flag("--separate-eigenspaces", flags.separate_eigenspaces,
                     "one eigenspace for A and one for B instead of one pooled");
+  command
+      ->add_option("--synthesis", flags.synthesis,
+                   "how B is made: neighbours (mean of B over A's nearest training frames) or "
+                   "trellis (the thesis); default: chosen on the training pairs")
+      ->check(CLI::IsMember({"neighbours", "trellis"}));
+  command->add_option("--neighbours", flags.neighbours,
+                      "neighbours: how many training frames to average (default: chosen among "
+                      "1, 5, 20, 80)");
+  command->add_option("--lag", flags.lag_seconds,
+                      "neighbours: also compare A's pose this many seconds earlier (default: "
+                      "chosen among 0 and 1)");
+  command
+      ->add_option("--threads", flags.threads,
+                   "threads of the inner validation (0 = all cores; the choice does not "
+                   "change)")
+      ->capture_default_str();
 }
 
-DualHmmOptions to_options(const DualTrainFlags& flags, std::vector<std::string>& problems) {
-  if (flags.states < 1)
-    problems.push_back(fmt::format("--states must be ≥ 1, got {}", flags.states));
-  if (!(flags.energy > 0.0 && flags.energy <= 1.0)) {
-    problems.push_back(fmt::format("--energy must be in (0, 1], got {}", flags.energy));
-  }
-  if (flags.dims < 0) problems.push_back(fmt::format("--dims must be ≥ 1, got {}", flags.dims));
-  if (flags.iterations < 1) {
+ResponseChoiceOptions to_choice_options(const DualTrainFlags& flags,
+                                        std::vector<std::string>& problems) {
+  ResponseChoiceOptions o;
+  if (flags.states && *flags.states < 1)
+    problems.push_back(fmt::format("--states must be ≥ 1, got {}", *flags.states));
+  if (flags.energy && !(*flags.energy > 0.0 && *flags.energy <= 1.0))
+    problems.push_back(fmt::format("--energy must be in (0, 1], got {}", *flags.energy));
+  if (flags.dims && *flags.dims < 1)
+    problems.push_back(fmt::format("--dims must be ≥ 1, got {}", *flags.dims));
+  if (flags.iterations < 1)
     problems.push_back(fmt::format("--iterations must be ≥ 1, got {}", flags.iterations));
-  }
-  if (flags.heading_frames < 1) {
-    problems.push_back(fmt::format("--heading-frames must be ≥ 1, got {}", flags.heading_frames));
-  }
-  if (!(flags.transition_floor >= 0.0 && flags.transition_floor < 1.0)) {
+  if (flags.heading_frames && *flags.heading_frames < 1)
+    problems.push_back(fmt::format("--heading-frames must be ≥ 1, got {}", *flags.heading_frames));
+  if (!(flags.transition_floor >= 0.0 && flags.transition_floor < 1.0))
     problems.push_back(
         fmt::format("--transition-floor must be in [0, 1), got {}", flags.transition_floor));
-  }
-  if (!(flags.tolerance >= 0.0)) {
+  if (!(flags.tolerance >= 0.0))
     problems.push_back(fmt::format("--tol must be ≥ 0, got {}", flags.tolerance));
+  if (flags.neighbours && *flags.neighbours < 1)
+    problems.push_back(fmt::format("--neighbours must be ≥ 1, got {}", *flags.neighbours));
+  if (flags.lag_seconds && !(std::isfinite(*flags.lag_seconds) && *flags.lag_seconds >= 0.0))
+    problems.push_back(fmt::format("--lag must be finite and ≥ 0, got {}", *flags.lag_seconds));
+  if (flags.threads < 0)
+    problems.push_back(fmt::format("--threads must be ≥ 0, got {}", flags.threads));
+  o.base.hmm.baum_welch.max_iterations = flags.iterations;
+  o.base.hmm.baum_welch.tolerance = flags.tolerance;
+  o.base.hmm.baum_welch.transition_floor = flags.transition_floor;
+  o.base.hmm.baum_welch.seed = flags.seed;
+  o.base.pooled_eigenspace = !flags.separate_eigenspaces;
+  if (flags.states) o.states = {*flags.states};
+  if (flags.frame) o.frames = {parse_response_frame(*flags.frame)};
+  if (flags.heading_frames) o.heading_frames = *flags.heading_frames;
+  if (flags.covariance)
+    o.covariance = *flags.covariance == "full" ? CovarianceType::Full : CovarianceType::Diagonal;
+  if (flags.dims) o.dims = *flags.dims;
+  if (flags.energy) o.energy = *flags.energy;
+  if (flags.synthesis) {
+    o.try_neighbours = *flags.synthesis == "neighbours";
+    o.try_trellis = *flags.synthesis == "trellis";
   }
-  DualHmmOptions options;
-  options.hmm.states = flags.states;
-  options.hmm.covariance =
-      flags.covariance == "diag" ? CovarianceType::Diagonal : CovarianceType::Full;
-  options.hmm.baum_welch.max_iterations = flags.iterations;
-  options.hmm.baum_welch.tolerance = flags.tolerance;
-  options.hmm.baum_welch.transition_floor = flags.transition_floor;
-  options.hmm.baum_welch.seed = flags.seed;
-  options.eigenspace.energy = flags.energy;
-  if (flags.dims > 0) options.eigenspace.dims = flags.dims;
-  options.pooled_eigenspace = !flags.separate_eigenspaces;
-  options.frame = parse_response_frame(flags.frame);
-  options.body_frame.heading_frames = flags.heading_frames;
-  return options;
+  if (flags.neighbours) o.neighbour_counts = {*flags.neighbours};
+  if (flags.lag_seconds) o.lag_seconds = {*flags.lag_seconds};
+  o.threads = flags.threads;
+  return o;
 }
 
-DualHmm train_dual_reporting(const std::vector<TrainingPair>& pairs, const DualHmmOptions& options,
-                             DualHmmReport& report) {
-  DualHmmOptions with_progress = options;
-  ProgressBar bar("training dual HMM", options.hmm.baum_welch.max_iterations);
-  with_progress.hmm.baum_welch.progress = [&bar](const BaumWelchProgress& p) {
-    bar.update(p.iteration);
-  };
-  DualHmm model = DualHmm::train(pairs, with_progress, &report);
+ResponseChoice choose_response_reporting(const std::vector<NamedPair>& pairs,
+                                         const std::vector<int>& groups,
+                                         const ResponseChoiceOptions& options) {
+  ProgressBar bar("choosing the response model on the training pairs", 100);
+  ResponseChoice choice =
+      choose_response_model(pairs, groups, options, [&bar](std::size_t done, std::size_t total) {
+        bar.update(static_cast<long>(100 * done / std::max<std::size_t>(1, total)));
+      });
   bar.finish();
-  for (const auto& event : report.baum_welch.events) warn(event);
-  for (const auto& w : report.warnings) warn(w);
-  return model;
+  for (const auto& event : choice.report.baum_welch.events) warn(event);
+  for (const auto& w : choice.report.warnings) warn(w);
+  return choice;
 }
 
-void add_response_flags(CLI::App* command, ResponseFlags& flags, bool with_decoder) {
+nlohmann::json choice_json(const DualHmm& model) {
+  return {{"response", model.parts().response}, {"selection", model.parts().selection}};
+}
+
+void add_response_flags(CLI::App* command, ResponseFlags& flags, bool with_decoder,
+                        bool with_synthesis) {
   if (with_decoder) {
-    command->add_option("--decoder", flags.decoder, "state decoder")
-        ->check(CLI::IsMember({"standard", "windowed", "online"}))
-        ->capture_default_str();
+    command->add_option("--decoder", flags.decoder, "state decoder (default: the model's, online)")
+        ->check(CLI::IsMember({"standard", "windowed", "online"}));
     command->add_option("--latency-cap", flags.latency_cap,
                         "online: emit the current best state after this many frames");
   }
-  command->add_option("--window", flags.window, "windowed Viterbi's window T (≥ 2)")
-      ->capture_default_str();
+  command->add_option("--window", flags.window, "windowed Viterbi's window T (≥ 2; default 10)");
   command
       ->add_option("--window-start", flags.window_start,
-                   "windowed: first state (n+1)/2 as the thesis, or from the model's π")
-      ->check(CLI::IsMember({"middle", "prior"}))
-      ->capture_default_str();
+                   "windowed: first state (n+1)/2 as the thesis, or from the model's π (default)")
+      ->check(CLI::IsMember({"middle", "prior"}));
+  if (with_synthesis) {
+    command
+        ->add_option("--synthesis", flags.synthesis,
+                     "override the model's: neighbours (mean of B over A's nearest training "
+                     "frames) or trellis (the thesis)")
+        ->check(CLI::IsMember({"neighbours", "trellis"}));
+    command->add_option("--neighbours", flags.neighbours,
+                        "neighbours: training frames to average (default: the model's)");
+    command->add_option("--lag-frames", flags.lag_frames,
+                        "neighbours: also compare A's pose this many frames earlier");
+    command->add_option("--within-state", flags.within_state,
+                        "neighbours: search the decoded state's cluster only (true/false)");
+  }
   command
       ->add_option("--trellis", flags.trellis,
                    "training-frame choice: the thesis's rule, or the shortest path (dp)")
-      ->check(CLI::IsMember({"thesis", "dp"}))
-      ->capture_default_str();
-  command->add_option("--trellis-weight", flags.trellis_weight, "dp: smoothness weight w ≥ 0")
-      ->capture_default_str();
-  command
-      ->add_option("--smooth", flags.smooth,
-                   "moving-average weights, e.g. 1,2,3,2,1; 0 or none: no smoothing")
-      ->capture_default_str();
+      ->check(CLI::IsMember({"thesis", "dp"}));
+  command->add_option("--trellis-weight", flags.trellis_weight, "dp: smoothness weight w ≥ 0");
+  command->add_option("--smooth", flags.smooth,
+                      "moving-average weights, e.g. 1,2,3,2,1 (default); 0 or none: no smoothing");
   command->add_flag("--causal-smooth", flags.causal_smooth,
                     "smooth with past frames only (no look-ahead)");
 }
@@ -224,17 +254,28 @@ std::vector<double> parse_weights(const std::string& text, std::vector<std::stri
 }
 }  // namespace
 
-ResponseOptions to_options(const ResponseFlags& flags, std::vector<std::string>& problems) {
-  ResponseOptions options;
-  options.decoder.kind = parse_decoder_kind(flags.decoder);
-  options.decoder.window = flags.window;
-  options.decoder.window_start =
-      flags.window_start == "prior" ? WindowStart::ModelPrior : WindowStart::Middle;
-  if (flags.latency_cap >= 0) options.decoder.latency_cap = flags.latency_cap;
-  options.trellis.rule = parse_trellis_rule(flags.trellis);
-  options.trellis.smoothness_weight = flags.trellis_weight;
-  options.smoothing.weights = parse_weights(flags.smooth, problems);
-  options.smoothing.causal = flags.causal_smooth;
+ResponseOptions to_options(const ResponseFlags& flags, ResponseOptions options,
+                           std::vector<std::string>& problems) {
+  if (flags.decoder) options.decoder.kind = parse_decoder_kind(*flags.decoder);
+  if (flags.window) options.decoder.window = *flags.window;
+  if (flags.window_start)
+    options.decoder.window_start =
+        *flags.window_start == "prior" ? WindowStart::ModelPrior : WindowStart::Middle;
+  if (flags.latency_cap) {
+    if (*flags.latency_cap >= 0) {
+      options.decoder.latency_cap = *flags.latency_cap;
+    } else {
+      options.decoder.latency_cap.reset();
+    }
+  }
+  if (flags.synthesis) options.synthesis = parse_synthesis_kind(*flags.synthesis);
+  if (flags.neighbours) options.neighbours.k = *flags.neighbours;
+  if (flags.lag_frames) options.neighbours.lag_frames = *flags.lag_frames;
+  if (flags.within_state) options.neighbours.within_state = *flags.within_state;
+  if (flags.trellis) options.trellis.rule = parse_trellis_rule(*flags.trellis);
+  if (flags.trellis_weight) options.trellis.smoothness_weight = *flags.trellis_weight;
+  if (flags.smooth) options.smoothing.weights = parse_weights(*flags.smooth, problems);
+  if (flags.causal_smooth) options.smoothing.causal = true;
   try {
     validate(options);
   } catch (const InvalidArgument& e) {

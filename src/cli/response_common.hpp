@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,48 +46,68 @@ std::vector<NamedPair> read_hhi_pairs(const std::filesystem::path& root, const s
                                       const PairReadFlags& flags,
                                       std::vector<int>* people = nullptr);
 
-/// The flags of dual-HMM training. `dims` 0: chosen by `energy`.
+/// The flags of dual-HMM training. Unset configuration flags (states, frame, covariance, dims,
+/// energy, heading, synthesis, neighbours, lag) are chosen by inner validation on the training
+/// pairs (choose_response_model); a flag given fixes that part of the choice.
 struct DualTrainFlags {
-  int states = 0;
-  double energy = 0.90;
-  int dims = 0;
+  std::optional<int> states;
+  std::optional<double> energy;
+  std::optional<int> dims;
   std::uint64_t seed = 1;
-  std::string frame = "room";  // measured better on hhi shaking and parachute (eval-respond.sh)
-  std::string covariance = "full";
+  std::optional<std::string> frame;
+  std::optional<std::string> covariance;
   int iterations = 50;
   double tolerance = 1e-5;
   bool separate_eigenspaces = false;
-  int heading_frames = 1;  // relative frame: A's heading averaged over this many frames
+  std::optional<int> heading_frames;  // relative frame: A's heading averaged over this many
   // Least transition probability after each M-step. 0 is exact EM, whose zeros trap a new
   // repetition (on the CMU squats even λ_B's own Viterbi of the true B stayed in one state).
   double transition_floor = 0.0;
+  std::optional<std::string> synthesis;
+  std::optional<int> neighbours;
+  std::optional<double> lag_seconds;
+  int threads = 0;
 };
-/// Adds --states (required when `states_required`), --energy | --dims, --seed, --frame,
-/// --heading-frames, --transition-floor, --covariance, --iterations, --tol,
-/// --separate-eigenspaces.
-void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags, bool states_required);
-/// The library options; appends what is wrong to `problems`.
-DualHmmOptions to_options(const DualTrainFlags& flags, std::vector<std::string>& problems);
-/// DualHmm::train with a progress bar on standard error; warnings printed.
-DualHmm train_dual_reporting(const std::vector<TrainingPair>& pairs, const DualHmmOptions& options,
-                             DualHmmReport& report);
+/// Adds --states, --energy | --dims, --seed, --frame, --heading-frames, --transition-floor,
+/// --covariance, --iterations, --tol, --separate-eigenspaces, --synthesis, --neighbours, --lag,
+/// --threads.
+void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags);
+/// The automatic choice narrowed by the flags given; appends what is wrong to `problems`.
+ResponseChoiceOptions to_choice_options(const DualTrainFlags& flags,
+                                        std::vector<std::string>& problems);
+/// choose_response_model with a progress bar on standard error.
+ResponseChoice choose_response_reporting(const std::vector<NamedPair>& pairs,
+                                         const std::vector<int>& groups,
+                                         const ResponseChoiceOptions& options);
+/// The chosen configuration's fields for --json (chosen, candidates with inner scores, folds).
+nlohmann::json choice_json(const DualHmm& model);
 
-/// The flags of a response. `smooth`: weights "1,2,3,2,1", or "0" / "none" for no smoothing.
+/// The flags of a response: each one given overrides the model's recorded setting.
+/// `smooth`: weights "1,2,3,2,1", or "0" / "none" for no smoothing.
 struct ResponseFlags {
-  std::string decoder = "online";
-  int window = 10;
-  std::string window_start = "prior";
-  int latency_cap = -1;  // < 0: none
-  std::string trellis = "dp";
-  double trellis_weight = 1.0;
-  std::string smooth = "1,2,3,2,1";
+  std::optional<std::string> decoder;
+  std::optional<int> window;
+  std::optional<std::string> window_start;
+  std::optional<int> latency_cap;
+  std::optional<std::string> synthesis;
+  std::optional<int> neighbours;
+  std::optional<int> lag_frames;
+  std::optional<bool> within_state;
+  std::optional<std::string> trellis;
+  std::optional<double> trellis_weight;
+  std::optional<std::string> smooth;
   bool causal_smooth = false;
 };
-/// Adds --window, --window-start, --trellis, --trellis-weight, --smooth, --causal-smooth and,
-/// when `with_decoder`, --decoder and --latency-cap.
-void add_response_flags(CLI::App* command, ResponseFlags& flags, bool with_decoder);
-/// The library options; appends what is wrong to `problems`.
-ResponseOptions to_options(const ResponseFlags& flags, std::vector<std::string>& problems);
+/// Adds --window, --window-start, --trellis, --trellis-weight, --smooth, --causal-smooth; when
+/// `with_decoder`, --decoder and --latency-cap; when `with_synthesis`, --synthesis,
+/// --neighbours, --lag-frames and --within-state (a command that trains takes the training
+/// flags of those names instead).
+void add_response_flags(CLI::App* command, ResponseFlags& flags, bool with_decoder,
+                        bool with_synthesis = true);
+/// `base` (the model's recorded settings) with every flag given applied; appends what is wrong
+/// to `problems`.
+ResponseOptions to_options(const ResponseFlags& flags, ResponseOptions base,
+                           std::vector<std::string>& problems);
 
 /// Throws one InvalidArgument listing every problem, if there are any.
 void throw_if_problems(const std::vector<std::string>& problems);

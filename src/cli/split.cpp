@@ -54,7 +54,7 @@ void run(const SplitArgs& a) {
   flags.fps = model.parts().fps;  // splits are frames of the input at the model's rate
   flags.drop_first = a.drop_first;
   const TrainingPair pair = read_pair_files(a.pair[0], a.pair[1], flags);
-  ResponseOptions response;
+  ResponseOptions response = split_response_options();
   response.decoder.window = a.window;
   const PairSplit result = split_pair(model, pair, a.window, split, response);
 

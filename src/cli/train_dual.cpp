@@ -1,5 +1,5 @@
-// `duet train dual`: the dual-input HMM of (A, B) pairs — the character's response model —
-// written as one model file of kind "dual" (issue #4, SPEC §6).
+// `duet train dual`: the character's response model of (A, B) pairs — the dual-input HMM and
+// how it answers, chosen on the training pairs — written as one model file of kind "dual".
 #include <fmt/format.h>
 
 #include <memory>
@@ -25,41 +25,48 @@ struct TrainDualArgs {
 void run(const TrainDualArgs& a) {
   std::vector<std::string> problems;
   check_pair_read_flags(a.read, problems);
-  const DualHmmOptions options = to_options(a.train, problems);
+  const ResponseChoiceOptions options = to_choice_options(a.train, problems);
   throw_if_problems(problems);
 
-  std::vector<TrainingPair> pairs;
+  std::vector<NamedPair> pairs;
+  std::vector<int> groups;
   Eigen::Index frames = 0;
   for (const auto& [a_path, b_path] : a.pairs) {
-    pairs.push_back(read_pair_files(a_path, b_path, a.read));
-    frames += pairs.back().a.frames();
+    pairs.push_back({a_path, read_pair_files(a_path, b_path, a.read)});
+    // Each pair its own group: nothing says which pairs share people.
+    groups.push_back(static_cast<int>(groups.size()));
+    frames += pairs.back().pair.a.frames();
   }
-  DualHmmReport report;
-  const DualHmm model = train_dual_reporting(pairs, options, report);
+  const ResponseChoice choice = choose_response_reporting(pairs, groups, options);
+  const DualHmm& model = choice.model;
   model.save(a.out);
 
   const auto& parts = model.parts();
-  nlohmann::json summary = {{"model", a.out},
-                            {"pairs", a.pairs},
-                            {"frames", frames},
-                            {"fps", a.read.fps},
-                            {"frame", to_string(parts.frame)},
-                            {"states", model.states()},
-                            {"dims", model.dims_b()},
-                            {"dims_a", model.dims_a()},
-                            {"dims_b", model.dims_b()},
-                            {"energy", parts.eigenspace_b.kept_energy()},
-                            {"energy_a", parts.eigenspace_a.kept_energy()},
-                            {"pooled_eigenspace", parts.pooled_eigenspace},
-                            {"covariance", a.train.covariance},
-                            {"iterations", report.baum_welch.iterations},
-                            {"converged", report.baum_welch.converged},
-                            {"log_likelihood", report.baum_welch.log_likelihood},
-                            {"seed", a.train.seed},
-                            {"points_a", parts.point_names_a},
-                            {"points_b", parts.point_names_b},
-                            {"warnings", report.warnings},
-                            {"events", report.baum_welch.events}};
+  nlohmann::json summary = {
+      {"model", a.out},
+      {"pairs", a.pairs},
+      {"frames", frames},
+      {"fps", a.read.fps},
+      {"frame", to_string(parts.frame)},
+      {"states", model.states()},
+      {"dims", model.dims_b()},
+      {"dims_a", model.dims_a()},
+      {"dims_b", model.dims_b()},
+      {"energy", parts.eigenspace_b.kept_energy()},
+      {"energy_a", parts.eigenspace_a.kept_energy()},
+      {"pooled_eigenspace", parts.pooled_eigenspace},
+      {"covariance", parts.emission_b.covariance_type() == CovarianceType::Full ? "full" : "diag"},
+      {"iterations", choice.report.baum_welch.iterations},
+      {"converged", choice.report.baum_welch.converged},
+      {"log_likelihood", choice.report.baum_welch.log_likelihood},
+      {"warnings", choice.report.warnings},
+      {"events", choice.report.baum_welch.events},
+      {"chosen", choice.chosen},
+      {"response", parts.response},
+      {"selection", parts.selection},
+      {"seed", a.train.seed},
+      {"points_a", parts.point_names_a},
+      {"points_b", parts.point_names_b}};
   if (a.json) {
     print_json(summary);
     return;
@@ -67,23 +74,22 @@ void run(const TrainDualArgs& a) {
   fmt::print("{}: dual HMM of {} states on {} PCA dimensions ({:.1f} % of the energy), {} frame\n",
              a.out, model.states(), model.dims_b(), 100.0 * parts.eigenspace_b.kept_energy(),
              to_string(parts.frame));
-  fmt::print(
-      "  {} frames from {} pairs at {} fps; {} iterations{}, log-likelihood {:.6g}\n", frames,
-      pairs.size(), a.read.fps, report.baum_welch.iterations,
-      report.baum_welch.converged ? " (converged)" : "",
-      report.baum_welch.log_likelihood.empty() ? 0.0 : report.baum_welch.log_likelihood.back());
+  fmt::print("  {} frames from {} pairs at {} fps; chosen on {} inner folds: {}\n", frames,
+             pairs.size(), a.read.fps, choice.folds, choice.chosen);
 }
 
 void setup(CLI::App& root) {
   auto args = std::make_shared<TrainDualArgs>();
   auto* command = train_command(root)->add_subcommand(
       "dual",
-      "Fit the dual-input HMM of (A, B) pairs: the character B's response to A (SPEC §6). "
-      "CMU BVH files need --drop-first 1 (their frame 0 is an added T-pose)");
+      "Fit the response model of (A, B) pairs: the character B's answer to A. Without "
+      "configuration flags it chooses frame, states, synthesis, neighbours and lag by inner "
+      "validation on the training pairs and records the choice in the model. CMU BVH files "
+      "need --drop-first 1 (their frame 0 is an added T-pose)");
   command->add_option("--pair", args->pairs, "A_FILE B_FILE: one time-aligned pair (repeatable)")
       ->required();
   add_pair_read_flags(command, args->read);
-  add_dual_train_flags(command, args->train, /*states_required=*/true);
+  add_dual_train_flags(command, args->train);
   command->add_option("--out", args->out, "model file to write")->required();
   command->add_flag("--json", args->json, "print a JSON summary");
   command->callback([args] { run(*args); });

@@ -3,6 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <mutex>
 #include <optional>
 
 #include "duet/io/clip_ops.hpp"
@@ -24,16 +28,76 @@ std::vector<DecoderSetting> evaluation_settings(const ResponseOptions& base, int
           {fmt::format("online_cap{}", capped_latency), with(DecoderKind::Online, capped_latency)}};
 }
 
-ErrorCurve error_curve(const MotionClip& generated, const MotionClip& truth) {
+namespace {
+void check_same_points(const MotionClip& generated, const MotionClip& truth) {
   if (generated.point_names != truth.point_names) {
     throw InvalidArgument(
         fmt::format("evaluation: the true B has other points than the model's B ({} against {})",
                     truth.point_names.size(), generated.point_names.size()));
   }
+}
+
+// Mean over frames and points of the move of each point from one frame to the next.
+double mean_jump_mm(const Eigen::MatrixXd& frames) {
+  if (frames.rows() < 2) return 0.0;
+  return per_frame_error_mm(frames.bottomRows(frames.rows() - 1), frames.topRows(frames.rows() - 1))
+      .mean();
+}
+}  // namespace
+
+ErrorSplit split_error(const MotionClip& generated, const MotionClip& truth, int max_lag) {
+  check_same_points(generated, truth);
+  const Eigen::MatrixXd& g = generated.positions_mm;
+  const Eigen::MatrixXd& t = truth.positions_mm;
+  if (g.rows() != t.rows()) throw DimensionError("error split: frames", t.rows(), g.rows());
+  ErrorSplit split;
+  const Eigen::Index frames = t.rows();
+  if (frames == 0) return split;
+  const auto axes = known_body_axes(truth.point_names);
+  const Eigen::Index root = axes ? truth.index_of(axes->root) : 0;
+  Eigen::MatrixXd g_centred = g, t_centred = t;
+  for (Eigen::Index f = 0; f < frames; ++f) {
+    split.placement_mm += (g.row(f).segment<3>(3 * root) - t.row(f).segment<3>(3 * root)).norm();
+    for (Eigen::Index q = 0; q < g.cols() / 3; ++q) {
+      g_centred.row(f).segment<3>(3 * q) -= g.row(f).segment<3>(3 * root);
+      t_centred.row(f).segment<3>(3 * q) -= t.row(f).segment<3>(3 * root);
+    }
+  }
+  split.placement_mm /= static_cast<double>(frames);
+  split.pose_mm = per_frame_error_mm(g_centred, t_centred).mean();
+  // Shifts that keep at least half the frames overlapping.
+  const Eigen::Index reach = std::min<Eigen::Index>(max_lag, frames / 2);
+  split.lagged_error_mm = std::numeric_limits<double>::infinity();
+  for (Eigen::Index s = -reach; s <= reach; ++s) {
+    const Eigen::Index n = frames - std::abs(s);
+    // generated frame f against true frame f − s.
+    const double e = s >= 0 ? per_frame_error_mm(g.bottomRows(n), t.topRows(n)).mean()
+                            : per_frame_error_mm(g.topRows(n), t.bottomRows(n)).mean();
+    if (e < split.lagged_error_mm - 1e-9 ||
+        (std::abs(e - split.lagged_error_mm) <= 1e-9 && std::abs(s) < std::abs(split.lag_frames))) {
+      split.lagged_error_mm = e;
+      split.lag_frames = static_cast<int>(s);
+    }
+  }
+  split.jump_mm = mean_jump_mm(g);
+  split.truth_jump_mm = mean_jump_mm(t);
+  return split;
+}
+
+ErrorCurve error_curve(const MotionClip& generated, const MotionClip& truth) {
+  check_same_points(generated, truth);
   ErrorCurve curve;
   curve.per_frame_error_mm = per_frame_error_mm(generated.positions_mm, truth.positions_mm);
   curve.mean_error_mm = curve.per_frame_error_mm.size() > 0 ? curve.per_frame_error_mm.mean() : 0.0;
+  curve.split = split_error(generated, truth);
   return curve;
+}
+
+int knn_baseline_k(const DualHmm& model) {
+  const nlohmann::json& s = model.parts().selection;
+  if (s.is_object() && s.contains("knn_baseline_k") && s.at("knn_baseline_k").is_number_integer())
+    return std::max(1, s.at("knn_baseline_k").get<int>());
+  return 10;
 }
 
 PairEvaluation evaluate_pair(const DualHmm& model, const NamedPair& test,
@@ -57,25 +121,58 @@ PairEvaluation evaluate_pair(const DualHmm& model, const NamedPair& test,
   result.mean_pose_baseline = error_curve(mean_pose_baseline(model, test.pair.a), test.pair.b);
   result.nearest_neighbour_baseline =
       error_curve(nearest_neighbour_baseline(model, test.pair.a), test.pair.b);
+  result.nearest_neighbours_mean_baseline = error_curve(
+      nearest_neighbours_mean_baseline(model, test.pair.a, knn_baseline_k(model)), test.pair.b);
   return result;
+}
+
+const std::vector<std::string>& baseline_names() {
+  static const std::vector<std::string> names{"mean_pose", "nearest_neighbour", "knn_mean"};
+  return names;
+}
+
+const ErrorCurve& curve_of(const PairEvaluation& pair, const std::string& name) {
+  if (name == "mean_pose") return pair.mean_pose_baseline;
+  if (name == "nearest_neighbour") return pair.nearest_neighbour_baseline;
+  if (name == "knn_mean") return pair.nearest_neighbours_mean_baseline;
+  for (const DecoderEvaluation& d : pair.decoders)
+    if (d.name == name) return d.error;
+  throw InvalidArgument(fmt::format("evaluation: no setting '{}' in '{}'", name, pair.name));
 }
 
 double pooled_mean_error_mm(const std::vector<PairEvaluation>& pairs, const std::string& name) {
   double sum = 0.0;
   Eigen::Index frames = 0;
   for (const PairEvaluation& pair : pairs) {
-    const ErrorCurve* curve = nullptr;
-    if (name == "mean_pose") curve = &pair.mean_pose_baseline;
-    if (name == "nearest_neighbour") curve = &pair.nearest_neighbour_baseline;
-    for (const DecoderEvaluation& d : pair.decoders) {
-      if (d.name == name) curve = &d.error;
-    }
-    if (curve == nullptr)
-      throw InvalidArgument(fmt::format("evaluation: no setting '{}' in '{}'", name, pair.name));
-    sum += curve->per_frame_error_mm.sum();
-    frames += curve->per_frame_error_mm.size();
+    const ErrorCurve& curve = curve_of(pair, name);
+    sum += curve.per_frame_error_mm.sum();
+    frames += curve.per_frame_error_mm.size();
   }
   return frames > 0 ? sum / static_cast<double>(frames) : 0.0;
+}
+
+ErrorSplit pooled_error_split(const std::vector<PairEvaluation>& pairs, const std::string& name) {
+  ErrorSplit sum;
+  double lag = 0.0, frames = 0.0;
+  for (const PairEvaluation& pair : pairs) {
+    const ErrorSplit& s = curve_of(pair, name).split;
+    const double w = static_cast<double>(pair.frames);
+    sum.placement_mm += w * s.placement_mm;
+    sum.pose_mm += w * s.pose_mm;
+    lag += w * s.lag_frames;
+    sum.lagged_error_mm += w * s.lagged_error_mm;
+    sum.jump_mm += w * s.jump_mm;
+    sum.truth_jump_mm += w * s.truth_jump_mm;
+    frames += w;
+  }
+  if (frames == 0.0) return sum;
+  sum.placement_mm /= frames;
+  sum.pose_mm /= frames;
+  sum.lag_frames = static_cast<int>(std::lround(lag / frames));
+  sum.lagged_error_mm /= frames;
+  sum.jump_mm /= frames;
+  sum.truth_jump_mm /= frames;
+  return sum;
 }
 
 CandidateSelection select_by_inner_cross_validation(
@@ -131,6 +228,293 @@ CandidateSelection select_by_inner_cross_validation(
       selection.chosen = c;
   }
   return selection;
+}
+
+void validate(const ResponseChoiceOptions& o) {
+  std::vector<std::string> problems;
+  try {
+    validate(o.base);
+  } catch (const InvalidArgument& e) {
+    problems.emplace_back(e.what());
+  }
+  if (o.frames.empty()) problems.emplace_back("response choice: no frames to try");
+  if (o.heading_frames < 1)
+    problems.push_back(
+        fmt::format("response choice: heading_frames must be ≥ 1, got {}", o.heading_frames));
+  if (o.states.empty()) problems.emplace_back("response choice: no state counts to try");
+  for (const int n : o.states)
+    if (n < 1) problems.push_back(fmt::format("response choice: states must be ≥ 1, got {}", n));
+  if (o.dims < 1)
+    problems.push_back(fmt::format("response choice: dims must be ≥ 1, got {}", o.dims));
+  if (o.neighbour_counts.empty()) problems.emplace_back("response choice: no neighbour counts");
+  for (const int k : o.neighbour_counts)
+    if (k < 1)
+      problems.push_back(fmt::format("response choice: neighbour counts must be ≥ 1, got {}", k));
+  if (o.lag_seconds.empty()) problems.emplace_back("response choice: no lags to try");
+  for (const double l : o.lag_seconds)
+    if (!(std::isfinite(l) && l >= 0.0))
+      problems.push_back(fmt::format("response choice: lags must be finite and ≥ 0, got {}", l));
+  if (!o.try_neighbours && !o.try_trellis)
+    problems.emplace_back("response choice: neither neighbour means nor the trellis to try");
+  if (o.energy && !(*o.energy > 0.0 && *o.energy <= 1.0))
+    problems.push_back(fmt::format("response choice: energy must be in (0, 1], got {}", *o.energy));
+  if (o.blocks < 2)
+    problems.push_back(fmt::format("response choice: blocks must be ≥ 2, got {}", o.blocks));
+  if (o.capped_latency < 0)
+    problems.push_back(
+        fmt::format("response choice: capped_latency must be ≥ 0, got {}", o.capped_latency));
+  if (o.threads < 0)
+    problems.push_back(fmt::format("response choice: threads must be ≥ 0, got {}", o.threads));
+  if (!problems.empty()) {
+    std::string message;
+    for (const auto& p : problems) message += (message.empty() ? "" : "; ") + p;
+    throw InvalidArgument(message);
+  }
+}
+
+namespace {
+
+struct InnerFold {
+  std::vector<TrainingPair> train;
+  std::vector<TrainingPair> held_out;
+};
+
+// Leave one group out; with one group, every pair cut into `blocks` parts, each held out in turn
+// (the parts left on either side train as separate recordings).
+std::vector<InnerFold> inner_folds(const std::vector<NamedPair>& pairs,
+                                   const std::vector<int>& groups, int blocks) {
+  std::vector<int> distinct = groups;
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  std::vector<InnerFold> folds;
+  if (distinct.size() >= 2) {
+    for (const int group : distinct) {
+      InnerFold fold;
+      for (std::size_t i = 0; i < pairs.size(); ++i)
+        (groups[i] == group ? fold.held_out : fold.train).push_back(pairs[i].pair);
+      folds.push_back(std::move(fold));
+    }
+    return folds;
+  }
+  for (int b = 0; b < blocks; ++b) {
+    InnerFold fold;
+    for (const NamedPair& named : pairs) {
+      const Eigen::Index n = named.pair.a.frames();
+      const Eigen::Index from = n * b / blocks, to = n * (b + 1) / blocks;
+      auto part = [&named](Eigen::Index first, Eigen::Index count) {
+        return TrainingPair{slice_frames(named.pair.a, first, count),
+                            slice_frames(named.pair.b, first, count)};
+      };
+      if (to - from >= 2) fold.held_out.push_back(part(from, to - from));
+      if (from >= 2) fold.train.push_back(part(0, from));
+      if (n - to >= 2) fold.train.push_back(part(to, n - to));
+    }
+    if (!fold.train.empty() && !fold.held_out.empty()) folds.push_back(std::move(fold));
+  }
+  return folds;
+}
+
+struct TrainingConfig {
+  std::string name;
+  DualHmmOptions options;
+  bool first_of_frame = false;  // decoder-free candidates and baselines are scored here only
+};
+
+struct ResponseConfig {
+  std::string name;
+  ResponseOptions options;
+  bool needs_states = true;  // false: the output does not depend on the decoded states
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::infinity();
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+}  // namespace
+
+ResponseChoice choose_response_model(
+    const std::vector<NamedPair>& pairs, const std::vector<int>& groups,
+    const ResponseChoiceOptions& options,
+    const std::function<void(std::size_t, std::size_t)>& progress) {
+  validate(options);
+  if (pairs.empty()) throw InvalidArgument("response choice: no training pairs");
+  if (groups.size() != pairs.size())
+    throw InvalidArgument(fmt::format("response choice: {} groups for {} training pairs",
+                                      groups.size(), pairs.size()));
+  const double fps = pairs.front().pair.a.fps;
+  Eigen::Index frames = 0;
+  for (const auto& p : pairs) frames += p.pair.a.frames();
+  const std::vector<InnerFold> folds = inner_folds(pairs, groups, options.blocks);
+  const bool by_group =
+      std::any_of(groups.begin(), groups.end(), [&](int g) { return g != groups.front(); });
+  if (folds.empty())
+    throw InvalidArgument("response choice: the training pairs are too short to hold any part out");
+
+  // Dimensions every fold can hold: fewer than its frames and the pose length.
+  Eigen::Index smallest_fold = frames;
+  for (const auto& f : folds) {
+    Eigen::Index n = 0;
+    for (const auto& p : f.train) n += p.a.frames();
+    smallest_fold = std::min(smallest_fold, n);
+  }
+  const int dims = static_cast<int>(std::max<Eigen::Index>(
+      1, std::min<Eigen::Index>({options.dims, pairs.front().pair.a.positions_mm.cols(),
+                                 pairs.front().pair.b.positions_mm.cols(), smallest_fold - 1})));
+
+  std::vector<TrainingConfig> configs;
+  for (const ResponseFrame frame : options.frames) {
+    for (std::size_t s = 0; s < options.states.size(); ++s) {
+      TrainingConfig c;
+      c.options = options.base;
+      c.options.frame = frame;
+      c.options.body_frame.heading_frames =
+          frame == ResponseFrame::Relative ? options.heading_frames : 1;
+      c.options.hmm.states = options.states[s];
+      c.options.hmm.covariance = options.covariance;
+      if (options.energy) {
+        c.options.eigenspace.dims.reset();
+        c.options.eigenspace.energy = *options.energy;
+      } else {
+        c.options.eigenspace.dims = dims;
+      }
+      c.name = fmt::format("{}/s{}", to_string(frame), options.states[s]);
+      c.first_of_frame = s == 0;
+      configs.push_back(std::move(c));
+    }
+  }
+  std::vector<ResponseConfig> responses;
+  for (const int k : options.try_neighbours ? options.neighbour_counts : std::vector<int>{}) {
+    for (const double lag : options.lag_seconds) {
+      for (const bool within : {false, true}) {
+        if (within && !options.try_within_state) continue;
+        ResponseConfig r;
+        r.options.synthesis = SynthesisKind::Neighbours;
+        r.options.neighbours.k = k;
+        r.options.neighbours.lag_frames = static_cast<int>(std::lround(lag * fps));
+        r.options.neighbours.within_state = within;
+        r.needs_states = within;
+        r.name = fmt::format("k{}{}{}", k, lag > 0.0 ? fmt::format("/lag{}s", lag) : "",
+                             within ? "/state" : "");
+        responses.push_back(std::move(r));
+      }
+    }
+  }
+  if (options.try_trellis) responses.push_back({"trellis", thesis_response_options(), true});
+  const std::size_t baselines = options.neighbour_counts.size();
+
+  // errors[config][fold][response or baseline][held-out recording]
+  const std::size_t slots = responses.size() + baselines;
+  std::vector<std::vector<std::vector<std::vector<double>>>> errors(
+      configs.size(), std::vector<std::vector<std::vector<double>>>(
+                          folds.size(), std::vector<std::vector<double>>(slots)));
+  const std::size_t jobs = configs.size() * folds.size();
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  parallel_for(jobs, resolve_thread_count(options.threads), [&](std::size_t job, int) {
+    const std::size_t c = job / folds.size(), f = job % folds.size();
+    const TrainingConfig& config = configs[c];
+    const InnerFold& fold = folds[f];
+    DualHmm model;
+    try {
+      model = DualHmm::train(fold.train, config.options);
+    } catch (const Error& e) {
+      throw InvalidArgument(fmt::format("response choice, candidate {}, inner fold {} of {}: {}",
+                                        config.name, f + 1, folds.size(), e.what()));
+    }
+    for (std::size_t r = 0; r < responses.size(); ++r) {
+      if (!responses[r].needs_states && !config.first_of_frame) continue;
+      const std::vector<DecoderSetting> settings =
+          evaluation_settings(responses[r].options, options.capped_latency);
+      const std::size_t used = responses[r].needs_states ? settings.size() : 1;
+      for (const TrainingPair& test : fold.held_out) {
+        double sum = 0.0;
+        for (std::size_t d = 0; d < used; ++d)
+          sum += per_frame_error_mm(respond(model, test.a, settings[d].options).b.positions_mm,
+                                    test.b.positions_mm)
+                     .mean();
+        errors[c][f][r].push_back(sum / static_cast<double>(used));
+      }
+    }
+    if (config.first_of_frame) {
+      for (std::size_t k = 0; k < baselines; ++k)
+        for (const TrainingPair& test : fold.held_out)
+          errors[c][f][responses.size() + k].push_back(
+              per_frame_error_mm(
+                  nearest_neighbours_mean_baseline(model, test.a, options.neighbour_counts[k])
+                      .positions_mm,
+                  test.b.positions_mm)
+                  .mean());
+    }
+    const std::size_t now = ++done;
+    if (progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress(now, jobs + 1);
+    }
+  });
+
+  auto score = [&](std::size_t c, std::size_t slot) {
+    std::vector<double> all;
+    for (std::size_t f = 0; f < folds.size(); ++f)
+      all.insert(all.end(), errors[c][f][slot].begin(), errors[c][f][slot].end());
+    return median(all);
+  };
+  ResponseChoice choice;
+  choice.folds = static_cast<int>(folds.size());
+  std::size_t best_c = 0, best_r = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t c = 0; c < configs.size(); ++c) {
+    for (std::size_t r = 0; r < responses.size(); ++r) {
+      if (!responses[r].needs_states && !configs[c].first_of_frame) continue;
+      const double e = score(c, r);
+      choice.scores.push_back({configs[c].name + "/" + responses[r].name, e});
+      if (e < best) {
+        best = e;
+        best_c = c;
+        best_r = r;
+      }
+    }
+  }
+  // Baseline 3's k: the best frame-by-frame neighbour mean in the chosen frame.
+  std::size_t frame_config = 0;
+  for (std::size_t c = 0; c < configs.size(); ++c)
+    if (configs[c].first_of_frame && configs[c].options.frame == configs[best_c].options.frame)
+      frame_config = c;
+  double best_k_error = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < baselines; ++k) {
+    const double e = score(frame_config, responses.size() + k);
+    if (e < best_k_error) {
+      best_k_error = e;
+      choice.knn_baseline_k = options.neighbour_counts[k];
+    }
+  }
+
+  choice.chosen = configs[best_c].name + "/" + responses[best_r].name;
+  choice.response = responses[best_r].options;
+  std::vector<TrainingPair> all;
+  for (const auto& p : pairs) all.push_back(p.pair);
+  try {
+    choice.model = DualHmm::train(all, configs[best_c].options, &choice.report);
+  } catch (const Error& e) {
+    throw InvalidArgument(
+        fmt::format("response choice, chosen {}: {}", configs[best_c].name, e.what()));
+  }
+  nlohmann::json scores = nlohmann::json::array();
+  for (const auto& s : choice.scores)
+    scores.push_back({{"candidate", s.name}, {"inner_error_mm", s.inner_error_mm}});
+  choice.model.record_choice(
+      to_json(choice.response),
+      {{"chosen", choice.chosen},
+       {"criterion", "median over held-out recordings of the error (mm), averaged over decoders"},
+       {"folds", choice.folds},
+       {"inner_validation", by_group ? "leave one group out" : "held-out parts of each recording"},
+       {"knn_baseline_k", choice.knn_baseline_k},
+       {"dims", dims},
+       {"candidates", scores}});
+  if (progress) progress(jobs + 1, jobs + 1);
+  return choice;
 }
 
 std::pair<TrainingPair, TrainingPair> split_pair(const TrainingPair& pair, Eigen::Index split) {

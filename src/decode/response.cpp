@@ -20,11 +20,133 @@ void validate(const ResponseOptions& options) {
       problems.emplace_back(e.what());
     }
   }
+  const NeighbourOptions& n = options.neighbours;
+  if (n.k < 1) problems.push_back(fmt::format("neighbours: k must be ≥ 1, got {}", n.k));
+  if (n.lag_frames < 0)
+    problems.push_back(fmt::format("neighbours: lag_frames must be ≥ 0, got {}", n.lag_frames));
+  if (!(std::isfinite(n.lag_weight) && n.lag_weight > 0.0))
+    problems.push_back(
+        fmt::format("neighbours: lag_weight must be finite and > 0, got {}", n.lag_weight));
   if (!problems.empty()) {
     std::string message;
     for (const auto& p : problems) message += (message.empty() ? "" : "; ") + p;
     throw InvalidArgument(message);
   }
+}
+
+SynthesisKind parse_synthesis_kind(const std::string& name) {
+  if (name == "neighbours") return SynthesisKind::Neighbours;
+  if (name == "trellis") return SynthesisKind::Trellis;
+  throw InvalidArgument(
+      fmt::format("unknown synthesis '{}': expected neighbours or trellis", name));
+}
+
+std::string to_string(SynthesisKind kind) {
+  return kind == SynthesisKind::Neighbours ? "neighbours" : "trellis";
+}
+
+nlohmann::json to_json(const ResponseOptions& o) {
+  return {{"decoder", to_string(o.decoder.kind)},
+          {"window", o.decoder.window},
+          {"window_start", o.decoder.window_start == WindowStart::Middle ? "middle" : "prior"},
+          {"latency_cap", o.decoder.latency_cap ? nlohmann::json(*o.decoder.latency_cap)
+                                                : nlohmann::json(nullptr)},
+          {"synthesis", to_string(o.synthesis)},
+          {"neighbours",
+           {{"k", o.neighbours.k},
+            {"within_state", o.neighbours.within_state},
+            {"lag_frames", o.neighbours.lag_frames},
+            {"lag_weight", o.neighbours.lag_weight}}},
+          {"trellis",
+           {{"rule", to_string(o.trellis.rule)},
+            {"smoothness_weight", o.trellis.smoothness_weight},
+            {"follow_training_order", o.trellis.follow_training_order}}},
+          {"smoothing", {{"weights", o.smoothing.weights}, {"causal", o.smoothing.causal}}},
+          {"reconstruct_reduced", o.reconstruct_reduced}};
+}
+
+ResponseOptions response_options_from_json(const nlohmann::json& j, const std::string& source) {
+  ResponseOptions o;
+  auto field = [&](const nlohmann::json& obj, const char* key, auto& target, const char* where) {
+    if (!obj.is_object() || !obj.contains(key)) return;
+    try {
+      obj.at(key).get_to(target);
+    } catch (const nlohmann::json::exception&) {
+      throw ParseError(source, {},
+                       fmt::format("a valid '{}{}' in the response settings", where, key));
+    }
+  };
+  try {
+    std::string decoder = to_string(o.decoder.kind), start = "prior", synthesis = "neighbours",
+                rule = to_string(o.trellis.rule);
+    field(j, "decoder", decoder, "");
+    field(j, "window", o.decoder.window, "");
+    field(j, "window_start", start, "");
+    if (j.contains("latency_cap") && !j.at("latency_cap").is_null()) {
+      int cap = 0;
+      field(j, "latency_cap", cap, "");
+      o.decoder.latency_cap = cap;
+    }
+    field(j, "synthesis", synthesis, "");
+    const nlohmann::json empty = nlohmann::json::object();
+    const auto& n = j.contains("neighbours") ? j.at("neighbours") : empty;
+    field(n, "k", o.neighbours.k, "neighbours.");
+    field(n, "within_state", o.neighbours.within_state, "neighbours.");
+    field(n, "lag_frames", o.neighbours.lag_frames, "neighbours.");
+    field(n, "lag_weight", o.neighbours.lag_weight, "neighbours.");
+    const auto& t = j.contains("trellis") ? j.at("trellis") : empty;
+    field(t, "rule", rule, "trellis.");
+    field(t, "smoothness_weight", o.trellis.smoothness_weight, "trellis.");
+    field(t, "follow_training_order", o.trellis.follow_training_order, "trellis.");
+    const auto& sm = j.contains("smoothing") ? j.at("smoothing") : empty;
+    field(sm, "weights", o.smoothing.weights, "smoothing.");
+    field(sm, "causal", o.smoothing.causal, "smoothing.");
+    field(j, "reconstruct_reduced", o.reconstruct_reduced, "");
+    o.decoder.kind = parse_decoder_kind(decoder);
+    if (start != "prior" && start != "middle")
+      throw InvalidArgument(fmt::format("window_start '{}' is not prior or middle", start));
+    o.decoder.window_start = start == "middle" ? WindowStart::Middle : WindowStart::ModelPrior;
+    o.synthesis = parse_synthesis_kind(synthesis);
+    o.trellis.rule = parse_trellis_rule(rule);
+    validate(o);
+  } catch (const InvalidArgument& e) {
+    throw ParseError(source, {}, fmt::format("valid response settings ({})", e.what()));
+  }
+  return o;
+}
+
+ResponseOptions thesis_response_options() {
+  ResponseOptions o;
+  o.synthesis = SynthesisKind::Trellis;
+  return o;
+}
+
+ResponseOptions recorded_response_options(const DualHmm& model) {
+  const nlohmann::json& recorded = model.parts().response;
+  if (recorded.is_null()) return thesis_response_options();
+  return response_options_from_json(recorded, "the model's recorded response settings");
+}
+
+std::vector<Eigen::Index> nearest_rows(const Eigen::Ref<const Eigen::MatrixXd>& candidates,
+                                       const Eigen::Ref<const Eigen::VectorXd>& query, int k,
+                                       const std::vector<Eigen::Index>& subset) {
+  if (candidates.cols() != query.size())
+    throw DimensionError("nearest rows: query length", candidates.cols(), query.size());
+  if (k < 1) throw InvalidArgument(fmt::format("nearest rows: k must be ≥ 1, got {}", k));
+  std::vector<std::pair<double, Eigen::Index>> d;
+  const Eigen::Index count =
+      subset.empty() ? candidates.rows() : static_cast<Eigen::Index>(subset.size());
+  d.reserve(static_cast<std::size_t>(count));
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const Eigen::Index row = subset.empty() ? i : subset[static_cast<std::size_t>(i)];
+    d.emplace_back((candidates.row(row).transpose() - query).squaredNorm(), row);
+  }
+  const std::size_t keep = std::min<std::size_t>(static_cast<std::size_t>(k), d.size());
+  // (distance, row) pairs order ties by row, so the result does not depend on the sort.
+  std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(keep), d.end());
+  std::vector<Eigen::Index> out(keep);
+  for (std::size_t i = 0; i < keep; ++i) out[i] = d[i].second;
+  return out;
 }
 
 namespace {
@@ -33,6 +155,24 @@ Eigen::VectorXd to_room(const DualHmm& model, const Eigen::Ref<const Eigen::Vect
                         const SceneTransform& model_from_room) {
   if (model.parts().frame == ResponseFrame::Room) return pose;
   return transformed_pose(pose, model_from_room.inverse());
+}
+// One training frame's neighbour features: A's full pose (model frame), then the pose
+// lag_frames earlier in its recording times lag_weight.
+Eigen::MatrixXd training_features(const DualHmm& model, const NeighbourOptions& n) {
+  const auto& a = model.parts().a_frames;
+  if (n.lag_frames == 0) return a;
+  Eigen::MatrixXd f(a.rows(), 2 * a.cols());
+  for (Eigen::Index t = 0; t < a.rows(); ++t) {
+    f.row(t).head(a.cols()) = a.row(t);
+    f.row(t).tail(a.cols()) = n.lag_weight * a.row(model.earlier_frame(t, n.lag_frames));
+  }
+  return f;
+}
+
+Eigen::VectorXd mean_of_rows(const Eigen::MatrixXd& m, const std::vector<Eigen::Index>& rows) {
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(m.cols());
+  for (const Eigen::Index r : rows) sum += m.row(r).transpose();
+  return sum / static_cast<double>(rows.size());
 }
 }  // namespace
 
@@ -46,6 +186,8 @@ ResponseStream::ResponseStream(const DualHmm& model, const ResponseOptions& opti
   one_frame_.fps = model.parts().fps;
   one_frame_.positions_mm.resize(0, 3 * static_cast<Eigen::Index>(one_frame_.point_names.size()));
   emission_row_.resize(1, model.states());
+  if (options_.synthesis == SynthesisKind::Neighbours)
+    training_features_ = training_features(model, options_.neighbours);
 }
 
 ResponseStream::~ResponseStream() = default;
@@ -79,6 +221,19 @@ std::vector<GeneratedFrame> ResponseStream::push(
   p.emission_a.log_likelihoods(reduced.transpose(), emission_row_);
   a_reduced_.push_back(reduced);
   model_from_room_.push_back(tr);
+  if (options_.synthesis == SynthesisKind::Neighbours) {
+    const NeighbourOptions& n = options_.neighbours;
+    recent_a_model_.push_back(in_model);
+    while (static_cast<Eigen::Index>(recent_a_model_.size()) > n.lag_frames + 1)
+      recent_a_model_.pop_front();
+    if (n.lag_frames == 0) {
+      features_.push_back(in_model);
+    } else {
+      Eigen::VectorXd f(2 * in_model.size());
+      f << in_model, n.lag_weight * recent_a_model_.front();
+      features_.push_back(std::move(f));
+    }
+  }
   ++pushed_;
   decided_.clear();
   decoder_->push(emission_row_.row(0).transpose(), decided_);
@@ -105,6 +260,10 @@ void ResponseStream::take_decisions(std::vector<GeneratedFrame>& out, bool finis
   if (decided_.empty()) return;
   const Eigen::Index first = decided_.front().frame;
   std::vector<Eigen::Index> items;
+  if (options_.synthesis == SynthesisKind::Neighbours) {
+    for (const auto& d : decided_) synthesise(d.frame, d.state, -1, out);
+    return;
+  }
   if (options_.decoder.kind == DecoderKind::Standard && finishing) {
     Eigen::VectorXi states(static_cast<Eigen::Index>(decided_.size()));
     Eigen::MatrixXd inputs(states.size(), model_->dims_a());
@@ -126,12 +285,22 @@ void ResponseStream::take_decisions(std::vector<GeneratedFrame>& out, bool finis
 void ResponseStream::synthesise(Eigen::Index frame, int state, Eigen::Index item,
                                 std::vector<GeneratedFrame>& out) {
   const auto& p = model_->parts();
-  (void)frame;
+  Eigen::VectorXd pose;
+  if (options_.synthesis == SynthesisKind::Neighbours) {
+    const NeighbourOptions& n = options_.neighbours;
+    static const std::vector<Eigen::Index> all;
+    const auto& subset = n.within_state ? p.clusters[static_cast<std::size_t>(state)] : all;
+    const std::vector<Eigen::Index> rows = nearest_rows(
+        training_features_, features_[static_cast<std::size_t>(frame - base_)], n.k, subset);
+    item = rows.front();
+    pose = mean_of_rows(p.b_frames, rows);
+  } else {
+    pose = options_.reconstruct_reduced
+               ? p.eigenspace_b.reconstruct(p.b_reduced.row(item).transpose())
+               : Eigen::VectorXd(p.b_frames.row(item).transpose());
+  }
   states_.push_back(state);
   items_.push_back(item);
-  const Eigen::VectorXd pose = options_.reconstruct_reduced
-                                   ? p.eigenspace_b.reconstruct(p.b_reduced.row(item).transpose())
-                                   : Eigen::VectorXd(p.b_frames.row(item).transpose());
   if (auto smoothed = smoother_.push(pose)) {
     const std::size_t k = static_cast<std::size_t>(smoothed_ - base_);
     out.push_back({smoothed_, to_room(*model_, *smoothed, model_from_room_[k]), states_[k],
@@ -143,6 +312,7 @@ void ResponseStream::synthesise(Eigen::Index frame, int state, Eigen::Index item
       smoothed_ - static_cast<Eigen::Index>(options_.smoothing.weights.size());
   while (base_ < keep_from) {
     a_reduced_.pop_front();
+    if (!features_.empty()) features_.pop_front();
     model_from_room_.pop_front();
     states_.pop_front();
     items_.pop_front();
@@ -171,6 +341,10 @@ ResponseResult respond(const DualHmm& model, const MotionClip& a, const Response
     keep(stream.push(a.positions_mm.row(t).transpose()));
   keep(stream.finish());
   return result;
+}
+
+ResponseResult respond(const DualHmm& model, const MotionClip& a) {
+  return respond(model, a, recorded_response_options(model));
 }
 
 Eigen::VectorXd per_frame_error_mm(const Eigen::Ref<const Eigen::MatrixXd>& generated,
@@ -210,6 +384,14 @@ MotionClip baseline(const DualHmm& model, const MotionClip& a, ChooseModelPose c
 
 MotionClip mean_pose_baseline(const DualHmm& model, const MotionClip& a) {
   return baseline(model, a, [&model](const Eigen::VectorXd&) { return model.parts().mean_b_pose; });
+}
+
+MotionClip nearest_neighbours_mean_baseline(const DualHmm& model, const MotionClip& a, int k) {
+  if (k < 1) throw InvalidArgument(fmt::format("k-nearest baseline: k must be ≥ 1, got {}", k));
+  const auto& p = model.parts();
+  return baseline(model, a, [&p, k](const Eigen::VectorXd& in_model) {
+    return mean_of_rows(p.b_frames, nearest_rows(p.a_frames, in_model, k));
+  });
 }
 
 MotionClip nearest_neighbour_baseline(const DualHmm& model, const MotionClip& a) {

@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "duet/io/error.hpp"
 
@@ -153,30 +155,40 @@ SceneTransform normalising_transform(const MotionClip& clip, const std::string& 
   return transform;
 }
 
-SceneTransform normalising_transform(const MotionClip& clip) {
-  struct Known {
-    const char* set;
-    const char* root;
-    const char* left;
-    const char* right;
+namespace {
+struct KnownAxes {
+  const char* set;
+  const char* root;
+  const char* left;
+  const char* right;
+};
+// Hips rather than shoulders where both exist: the pelvis turns less with the arms.
+constexpr std::array<KnownAxes, 5> kKnownAxes = {{
+    {"CMU BVH", "Hips", "LeftUpLeg", "RightUpLeg"},
+    {"CMU ASF", "root", "lfemur", "rfemur"},
+    {"body vertices", "pelvis", "left_hip", "right_hip"},
+    {"body vertices (upper body)", "chest", "left_shoulder", "right_shoulder"},
+    // hhi: side 3 is taken as the left; README leaves the side open (see body_model.hpp).
+    {"hhi", "torso", "shoulder_3", "shoulder_4"},
+}};
+}  // namespace
+
+std::optional<BodyAxes> known_body_axes(const std::vector<std::string>& point_names) {
+  auto has = [&point_names](const char* name) {
+    return std::find(point_names.begin(), point_names.end(), name) != point_names.end();
   };
-  // Hips rather than shoulders where both exist: the pelvis turns less with the arms.
-  static constexpr std::array<Known, 5> kKnown = {{
-      {"CMU BVH", "Hips", "LeftUpLeg", "RightUpLeg"},
-      {"CMU ASF", "root", "lfemur", "rfemur"},
-      {"body vertices", "pelvis", "left_hip", "right_hip"},
-      {"body vertices (upper body)", "chest", "left_shoulder", "right_shoulder"},
-      // hhi: side 3 is taken as the left; README leaves the side open (see body_model.hpp).
-      {"hhi", "torso", "shoulder_3", "shoulder_4"},
-  }};
-  for (const auto& known : kKnown) {
-    if (clip.index_of(known.root) >= 0 && clip.index_of(known.left) >= 0 &&
-        clip.index_of(known.right) >= 0) {
-      return normalising_transform(clip, known.root, known.left, known.right);
-    }
+  for (const auto& known : kKnownAxes) {
+    if (has(known.root) && has(known.left) && has(known.right))
+      return BodyAxes{known.root, known.left, known.right};
   }
+  return std::nullopt;
+}
+
+SceneTransform normalising_transform(const MotionClip& clip) {
+  if (const auto axes = known_body_axes(clip.point_names))
+    return normalising_transform(clip, axes->root, axes->left, axes->right);
   std::string sets;
-  for (const auto& known : kKnown) {
+  for (const auto& known : kKnownAxes) {
     sets += fmt::format("{}{} ({}, {}, {})", sets.empty() ? "" : "; ", known.set, known.root,
                         known.left, known.right);
   }

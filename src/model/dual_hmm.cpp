@@ -201,6 +201,20 @@ DualHmm::DualHmm(DualHmmParts parts) : p_(std::move(parts)) {
     p_.a_frames = p_.eigenspace_a.reconstruct_frames(p_.a_reduced);
   }
   check_parts(p_);
+  // A recording starts at frame 0 and after every frame that is its own successor (its last).
+  recording_start_.resize(p_.next_frame.size());
+  for (Eigen::Index t = 0; t < p_.next_frame.size(); ++t)
+    recording_start_(t) =
+        (t == 0 || p_.next_frame(t - 1) == t - 1) ? static_cast<int>(t) : recording_start_(t - 1);
+}
+
+void DualHmm::record_choice(nlohmann::json response, nlohmann::json selection) {
+  p_.response = std::move(response);
+  p_.selection = std::move(selection);
+}
+
+Eigen::Index DualHmm::earlier_frame(Eigen::Index t, Eigen::Index lag) const {
+  return std::max<Eigen::Index>(recording_start_(t), t - lag);
 }
 
 Eigen::VectorXd DualHmm::log_initial() const { return p_.initial.array().log(); }
@@ -385,6 +399,8 @@ nlohmann::json DualHmm::to_json() const {
       {"mean_b_pose", vector_to_json(p_.mean_b_pose)},
   };
   if (!p_.pooled_eigenspace) j["eigenspace_b"] = p_.eigenspace_b.to_json();
+  if (!p_.response.is_null()) j["response"] = p_.response;
+  if (!p_.selection.is_null()) j["selection"] = p_.selection;
   return j;
 }
 
@@ -424,6 +440,9 @@ DualHmm DualHmm::from_json(const nlohmann::json& j, const std::string& source) {
                        .cast<int>();
     p.clusters = at(j, "clusters", w, source).get<std::vector<std::vector<Eigen::Index>>>();
     p.mean_b_pose = vector_from_json(at(j, "mean_b_pose", w, source), "dual.mean_b_pose", source);
+    // Files written before the training choice was recorded have neither.
+    if (j.contains("response")) p.response = j.at("response");
+    if (j.contains("selection")) p.selection = j.at("selection");
     return DualHmm(std::move(p));
   } catch (const nlohmann::json::exception& e) {
     throw ParseError(source, {}, fmt::format("a well-formed dual model ({})", e.what()));

@@ -26,6 +26,12 @@ Eigen::MatrixXd point_columns(const MotionClip& clip, const std::vector<std::str
   return out;
 }
 
+ResponseOptions split_response_options() {
+  ResponseOptions o = thesis_response_options();
+  o.decoder.window_start = WindowStart::Middle;
+  return o;
+}
+
 ErrorCurves error_difference_curves(const DualHmm& model, const MotionClip& a, const MotionClip& b,
                                     int window, const ResponseOptions& options) {
   if (a.frames() != b.frames()) {

@@ -292,5 +292,55 @@ TEST_F(RespondCli, EvalRespondSelectRejectsABadGridAndASingleGroup) {
   EXPECT_NE(output.find("at least 2 groups"), std::string::npos) << output;
 }
 
+// The choice is made on the training pairs alone: other held-out data, the same choice and the
+// same inner scores; the model records it and `model show` prints it.
+TEST(TrainDualCli, TheChoiceIsBlindToTheHeldOutPairAndRecordedInTheModel) {
+  DUET_REQUIRE_DATA("hhi/annotation.txt");
+  std::string train;
+  for (int pair = 1; pair <= 3; ++pair) {
+    const auto [a, b] = hhi_files("rocket", pair, 0);
+    train += " --train-pair " + quoted(a) + " " + quoted(b);
+  }
+  // A small grid: 10 frames/s, 4 states, k 1 or 10, no lag.
+  const std::string grid = " --lenient --fps 10 --states 4 --iterations 5 --lag 0";
+  nlohmann::json first, second;
+  const auto [a4, b4] = hhi_files("rocket", 4, 0);
+  const auto [a4r, b4r] = hhi_files("rocket", 4, 1);
+  ASSERT_EQ(run_json("eval respond" + train + " --test-pair " + quoted(a4) + " " + quoted(b4) +
+                         grid + " --json",
+                     first),
+            0);
+  ASSERT_EQ(run_json("eval respond" + train + " --test-pair " + quoted(a4r) + " " + quoted(b4r) +
+                         " --test-pair " + quoted(a4) + " " + quoted(b4) + grid + " --json",
+                     second),
+            0);
+  ASSERT_TRUE(first["selection"].contains("chosen"));
+  EXPECT_EQ(first["selection"], second["selection"]);
+  EXPECT_NE(first["test_pairs"].size(), second["test_pairs"].size());
+  for (const char* b : {"mean_pose", "nearest_neighbour", "knn_mean"}) {
+    EXPECT_TRUE(first["mean_error_mm"].contains(b)) << b;
+    for (const char* key : {"placement_mm", "pose_mm", "lag_frames", "jump_mm", "truth_jump_mm"})
+      EXPECT_TRUE(first["error_split"][b].contains(key)) << b << " " << key;
+  }
+
+  TempDir dir;
+  std::string pairs;
+  for (int pair = 1; pair <= 3; ++pair) {
+    const auto [a, b] = hhi_files("rocket", pair, 0);
+    pairs += " --pair " + quoted(a) + " " + quoted(b);
+  }
+  nlohmann::json summary;
+  ASSERT_EQ(run_json("train dual" + pairs + grid + " --out " + quoted(dir / "m.duet") + " --json",
+                     summary),
+            0);
+  EXPECT_EQ(summary["selection"]["chosen"], summary["chosen"]);
+  EXPECT_FALSE(summary["selection"]["candidates"].empty());
+  std::string shown;
+  ASSERT_EQ(run_command(duet() + " model show " + quoted(dir / "m.duet"), &shown), 0) << shown;
+  EXPECT_NE(shown.find("chosen       " + summary["chosen"].get<std::string>()), std::string::npos)
+      << shown;
+  EXPECT_NE(shown.find("response"), std::string::npos) << shown;
+}
+
 }  // namespace
 }  // namespace duet

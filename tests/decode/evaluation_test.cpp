@@ -38,10 +38,10 @@ TEST(Evaluation, ErrorCurveIsTheMeanPointDistance) {
 
 TEST(Evaluation, PoolingWeighsByFrames) {
   PairEvaluation one, two;
-  one.decoders.push_back({"standard", {1.0, Eigen::VectorXd::Constant(1, 1.0)}, {}, {}});
-  two.decoders.push_back({"standard", {4.0, Eigen::VectorXd::Constant(3, 4.0)}, {}, {}});
-  one.mean_pose_baseline = {0.0, Eigen::VectorXd::Zero(1)};
-  two.mean_pose_baseline = {8.0, Eigen::VectorXd::Constant(3, 8.0)};
+  one.decoders.push_back({"standard", {1.0, Eigen::VectorXd::Constant(1, 1.0), {}}, {}, {}});
+  two.decoders.push_back({"standard", {4.0, Eigen::VectorXd::Constant(3, 4.0), {}}, {}, {}});
+  one.mean_pose_baseline = {0.0, Eigen::VectorXd::Zero(1), {}};
+  two.mean_pose_baseline = {8.0, Eigen::VectorXd::Constant(3, 8.0), {}};
   // (1 + 3 · 4) / 4 frames, not (1 + 4) / 2 pairs.
   EXPECT_DOUBLE_EQ(pooled_mean_error_mm({one, two}, "standard"), 13.0 / 4.0);
   EXPECT_DOUBLE_EQ(pooled_mean_error_mm({one, two}, "mean_pose"), 6.0);

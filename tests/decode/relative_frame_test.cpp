@@ -98,7 +98,7 @@ TEST_P(RelativeFrame, ReproducesARigidlyAttachedPartner) {
                                            make_pair({2000, 0, -1500}, 2.0, -0.015, 120, 1, 2)};
   // Test: elsewhere, facing elsewhere, turning faster, gestures in another order of start.
   const TrainingPair test = make_pair({-3000, 0, 2500}, -1.2, 0.02, 100, 2, 3);
-  ResponseOptions options;
+  ResponseOptions options = thesis_response_options();
   options.decoder.kind = GetParam();
   options.decoder.window_start = WindowStart::ModelPrior;
   options.reconstruct_reduced = false;  // the stored training frame: no PCA loss
@@ -133,7 +133,7 @@ TEST(InnerCrossValidation, ChoosesTheRelativeFrameForARigidlyAttachedPartner) {
                                   {"b", make_pair({2000, 0, -1500}, 2.0, -0.015, 100, 1, 2)},
                                   {"c", make_pair({-3000, 0, 2500}, -1.2, 0.02, 100, 2, 3)}};
   const std::vector<int> groups = {0, 1, 2};
-  ResponseOptions response;
+  ResponseOptions response = thesis_response_options();
   response.decoder.window_start = WindowStart::ModelPrior;
   response.smoothing.weights = {1.0};
   std::vector<ResponseCandidate> candidates = {
@@ -158,7 +158,7 @@ TEST(InnerCrossValidation, RejectsOneGroupAndMismatchedSizes) {
   const std::vector<NamedPair> train = {{"a", make_pair({0, 0, 0}, 0.3, 0.01, 60, 0, 1)},
                                         {"b", make_pair({900, 0, 0}, 0.1, 0.01, 60, 1, 2)}};
   const std::vector<ResponseCandidate> candidates = {
-      {"room", options_for(ResponseFrame::Room), ResponseOptions{}}};
+      {"room", options_for(ResponseFrame::Room), thesis_response_options()}};
   EXPECT_THROW(select_by_inner_cross_validation(train, {4, 4}, candidates), InvalidArgument);
   EXPECT_THROW(select_by_inner_cross_validation(train, {0}, candidates), InvalidArgument);
   EXPECT_THROW(select_by_inner_cross_validation(train, {0, 1}, {}), InvalidArgument);
@@ -202,7 +202,7 @@ TEST(RelativeFrame, AveragedHeadingStreamsLikeBatch) {
   o.body_frame.heading_frames = 5;
   const DualHmm model = DualHmm::train(train, o);
   EXPECT_EQ(DualHmm::from_json(model.to_json()).parts().body_frame.heading_frames, 5);
-  ResponseOptions options;
+  ResponseOptions options = thesis_response_options();
   options.decoder.kind = DecoderKind::Online;
   options.smoothing.weights = {1.0};
   options.reconstruct_reduced = false;

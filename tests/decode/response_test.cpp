@@ -67,7 +67,7 @@ class TinyModel : public ::testing::TestWithParam<HandCase> {};
 // (400² + 390²)/25 × 0.0324 = 404.5 vs (410² + 400²)/25 × 0.0004 = 5.25 → frame 3; t3 → frame 3.
 TEST_P(TinyModel, GivesTheHandWorkedSequence) {
   const HandCase c = GetParam();
-  ResponseOptions options;
+  ResponseOptions options = thesis_response_options();
   options.decoder.kind = c.decoder;
   options.decoder.window = 3;
   options.decoder.window_start = WindowStart::ModelPrior;
@@ -101,7 +101,7 @@ TEST(Response, StreamingEqualsBatchAndOnlineEqualsStandard) {
   a.point_names = {"a"};
   a.positions_mm = Eigen::MatrixXd::Zero(40, 3);
   for (int t = 0; t < 40; ++t) a.positions_mm(t, 0) = 50.0 + 60.0 * std::sin(0.3 * t);
-  ResponseOptions options;
+  ResponseOptions options = thesis_response_options();
   options.trellis.rule = TrellisRule::Thesis;
   options.decoder.kind = DecoderKind::Online;
   const ResponseResult batch = respond(model, a, options);
@@ -156,7 +156,7 @@ TEST(Response, NearestNeighbourBaselineUsesTheFullPose) {
 
 TEST(Response, BadInputsGiveClearErrors) {
   const DualHmm model = tiny_model();
-  const ResponseOptions options;
+  const ResponseOptions options = thesis_response_options();
   MotionClip other = input_a();
   other.point_names = {"z"};
   try {

@@ -122,6 +122,7 @@ TEST(WindowedDecoder, LatencyIsWindowMinusTwo) {
   DecoderOptions options;
   options.kind = DecoderKind::Windowed;
   options.window = 4;
+  options.window_start = WindowStart::Middle;  // the thesis's start
   auto decoder = make_decoder(options, log_pi, log_a);
   std::vector<DecodedState> out;
   const Eigen::VectorXd row = Eigen::Vector3d(0.0, -1.0, -2.0);  // state 0 always best

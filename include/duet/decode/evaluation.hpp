@@ -4,6 +4,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,13 +31,32 @@ struct DecoderSetting {
 std::vector<DecoderSetting> evaluation_settings(const ResponseOptions& base,
                                                 int capped_latency = 2);
 
-/// A per-frame error curve (mm, mean over B's points) and its mean over frames.
+/// Where a generated B's error lies (means over frames, mm unless said). `placement_mm`: the
+/// distance of B's root point (known_body_axes' root, else the first point) from the true one;
+/// `pose_mm`: the error with both roots put on the origin; `lag_frames`: the shift s in
+/// [−max_lag, max_lag] at which generated frame t best matches true frame t − s (> 0: the
+/// generated B is late), with `lagged_error_mm` its error there; `jump_mm` and `truth_jump_mm`:
+/// the mean frame-to-frame move of a point in the generated and in the true B (a jittery
+/// response has jump_mm well above truth_jump_mm).
+struct ErrorSplit {
+  double placement_mm = 0.0;
+  double pose_mm = 0.0;
+  int lag_frames = 0;
+  double lagged_error_mm = 0.0;
+  double jump_mm = 0.0;
+  double truth_jump_mm = 0.0;
+};
+/// Throws InvalidArgument when the point names differ, DimensionError when the frames do.
+ErrorSplit split_error(const MotionClip& generated, const MotionClip& truth, int max_lag = 30);
+
+/// A per-frame error curve (mm, mean over B's points), its mean over frames, and its split.
 struct ErrorCurve {
   double mean_error_mm = 0.0;
   Eigen::VectorXd per_frame_error_mm;
+  ErrorSplit split;
 };
 /// per_frame_error_mm of `generated` against `truth` (same points in the same order, same frame
-/// count) with its mean. Throws InvalidArgument when the point names differ.
+/// count) with its mean and split. Throws InvalidArgument when the point names differ.
 ErrorCurve error_curve(const MotionClip& generated, const MotionClip& truth);
 
 struct DecoderEvaluation {
@@ -54,17 +75,30 @@ struct PairEvaluation {
   std::vector<DecoderEvaluation> decoders;
   ErrorCurve mean_pose_baseline;
   ErrorCurve nearest_neighbour_baseline;
+  ErrorCurve nearest_neighbours_mean_baseline;  ///< baseline 3, k = knn_baseline_k(model)
   bool online_path_equals_offline = false;
 };
+
+/// The k of baseline 3: the one the model's training choice picked on its training pairs
+/// (recorded in its selection), else 10.
+int knn_baseline_k(const DualHmm& model);
 
 /// Generates B for `test` with each setting and computes every error. The test pair's A must
 /// have the model's A points and its B the model's B points (InvalidArgument otherwise).
 PairEvaluation evaluate_pair(const DualHmm& model, const NamedPair& test,
                              const std::vector<DecoderSetting>& settings);
 
-/// Frame-weighted mean error (mm) over several pairs of the setting `name` ("mean_pose" and
-/// "nearest_neighbour" name the baselines). Throws InvalidArgument for an unknown name.
+/// The baselines' names in reports, in order: "mean_pose", "nearest_neighbour", "knn_mean".
+const std::vector<std::string>& baseline_names();
+/// The curve of setting or baseline `name` in `pair`; InvalidArgument for an unknown name.
+const ErrorCurve& curve_of(const PairEvaluation& pair, const std::string& name);
+
+/// Frame-weighted mean error (mm) over several pairs of the setting `name` (baseline_names()
+/// name the baselines). Throws InvalidArgument for an unknown name.
 double pooled_mean_error_mm(const std::vector<PairEvaluation>& pairs, const std::string& name);
+/// The frame-weighted mean of each field of the split over several pairs (lag: the
+/// frame-weighted mean shift, rounded).
+ErrorSplit pooled_error_split(const std::vector<PairEvaluation>& pairs, const std::string& name);
 
 /// A training configuration that inner cross-validation may choose (beyond SPEC: issue #4
 /// asks which combination of frame, trellis and model wins, and that must be decided without
@@ -96,6 +130,55 @@ struct CandidateSelection {
 CandidateSelection select_by_inner_cross_validation(
     const std::vector<NamedPair>& pairs, const std::vector<int>& groups,
     const std::vector<ResponseCandidate>& candidates, int capped_latency = 2, int threads = 0);
+
+/// The automatic choice of a response model from its training pairs alone (beyond the thesis:
+/// what `duet train dual` does without configuration flags). Candidates: every training
+/// configuration (frame × states; diagonal Σ, `dims` PCA dimensions) crossed with every response
+/// (neighbour means with k × lag × {all frames, the decoded state's cluster}, and the thesis's
+/// trellis). Inner validation: leave one group out (groups: pairs of people, or one a pair);
+/// with a single group every pair is cut into `blocks` contiguous parts and each part is held
+/// out in turn. A candidate's score is the MEDIAN over the held-out recordings (parts) of its
+/// error averaged over the decoder settings: with three or four groups, one unusual pair of
+/// people decides a mean (measured: a mean picked the wrong frame in 8 of 18 hhi folds), and a
+/// median does not. Least score wins; ties: the first in grid order. The chosen response is
+/// recorded in the model (DualHmmParts::response), the selection with every score in
+/// DualHmmParts::selection, with the k of baseline 3 chosen the same way among the
+/// frame-by-frame neighbour means in the chosen frame.
+struct ResponseChoiceOptions {
+  DualHmmOptions base;  ///< seed, iterations, tolerance, floor; frame/states/dims are the grid's
+  std::vector<ResponseFrame> frames{ResponseFrame::Room, ResponseFrame::Relative};
+  int heading_frames = 100000;  ///< relative frame: A's mean heading over the whole input so far
+  std::vector<int> states{8, 16};
+  CovarianceType covariance = CovarianceType::Diagonal;
+  int dims = 7;                  ///< capped at what the data hold
+  std::optional<double> energy;  ///< set: the fewest dimensions holding it, instead of `dims`
+  std::vector<int> neighbour_counts{1, 5, 20, 80};
+  std::vector<double> lag_seconds{0.0, 1.0};
+  bool try_neighbours = true;
+  bool try_within_state = true;
+  bool try_trellis = true;
+  int blocks = 3;
+  int capped_latency = 2;
+  int threads = 0;  ///< 0: all cores; the choice does not depend on it
+};
+/// Lists every problem in one InvalidArgument.
+void validate(const ResponseChoiceOptions& options);
+
+struct ResponseChoice {
+  DualHmm model;  ///< trained on every pair with the chosen configuration; choice recorded
+  ResponseOptions response;
+  std::string chosen;
+  std::vector<CandidateScore> scores;  ///< inner_error_mm: the median described above
+  int folds = 0;
+  int knn_baseline_k = 10;
+  DualHmmReport report;  ///< of the final training on every pair
+};
+/// Throws InvalidArgument (options, no pairs, mismatched groups) and passes on training errors
+/// naming the candidate and fold. `progress(done, total)`, if given, after each training.
+ResponseChoice choose_response_model(
+    const std::vector<NamedPair>& pairs, const std::vector<int>& groups,
+    const ResponseChoiceOptions& options,
+    const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 /// Pairs [0, split) frames of `pair` and [split, end) as a train/test split of one recording
 /// (the CMU squats have a single pair). Throws InvalidArgument unless 0 < split < frames.

@@ -7,6 +7,8 @@
 #include <Eigen/Core>
 #include <deque>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "duet/decode/smoothing.hpp"
@@ -17,16 +19,54 @@
 
 namespace duet {
 
-/// Options of the whole response. `reconstruct_reduced`: output x = μ + U y of the chosen
-/// training frame's reduced B vector (thesis §6.3.5); false: the stored full-space training
-/// frame itself (keeps what PCA dropped).
+/// How B's pose is made from the decoded states.
+/// Trellis: the thesis's path — one training frame of the decoded state's cluster per input
+/// frame, chosen in the trellis (docs/decode.md).
+/// Neighbours (beyond the thesis): the mean of B over the `k` training frames nearest to A's
+/// current full pose in the model's frame, searched among the decoded state's cluster when
+/// `within_state`, else among all training frames. With `lag_frames` > 0 the distance also
+/// compares A's pose `lag_frames` earlier (weighted by `lag_weight`), so a partner who follows
+/// A late can be answered. Measured on new people, a mean over many neighbours beats a single
+/// training frame: the single nearest frame carries that training pair's own quirks.
+enum class SynthesisKind { Trellis, Neighbours };
+/// "trellis" | "neighbours"; InvalidArgument otherwise.
+SynthesisKind parse_synthesis_kind(const std::string& name);
+std::string to_string(SynthesisKind kind);
+
+struct NeighbourOptions {
+  int k = 20;                 ///< ≥ 1; more than the candidates available: all of them
+  bool within_state = false;  ///< search the decoded state's cluster only
+  int lag_frames = 0;         ///< ≥ 0
+  double lag_weight = 1.0;    ///< > 0, finite
+};
+
+/// Options of the whole response. `reconstruct_reduced` (trellis): output x = μ + U y of the
+/// chosen training frame's reduced B vector (thesis §6.3.5); false: the stored full-space
+/// training frame itself (keeps what PCA dropped). The neighbour mean always averages the
+/// full-space training frames.
 struct ResponseOptions {
   DecoderOptions decoder;
+  SynthesisKind synthesis = SynthesisKind::Neighbours;
+  NeighbourOptions neighbours;
   TrellisOptions trellis;
   SmoothingOptions smoothing;
   bool reconstruct_reduced = true;
 };
+/// Lists every problem in one InvalidArgument.
 void validate(const ResponseOptions& options);
+
+/// The options as JSON (every field) and back; from_json takes a missing key as its default
+/// and throws ParseError naming `source` and the key for a wrong value.
+nlohmann::json to_json(const ResponseOptions& options);
+ResponseOptions response_options_from_json(const nlohmann::json& j, const std::string& source);
+
+/// The thesis's response (trellis synthesis, shortest-path rule, 1-2-3-2-1 smoothing): what a
+/// dual model file without recorded settings is answered with.
+ResponseOptions thesis_response_options();
+/// The settings recorded in the model by its training choice (DualHmmParts::response), else
+/// thesis_response_options(). The decoder kind stays the caller's to choose: the recorded one
+/// is returned, and a command overrides it from its flags.
+ResponseOptions recorded_response_options(const DualHmm& model);
 
 /// One generated frame of B: `pose_mm` (3 P_B) in the input's room frame; `state` the decoded
 /// state; `training_frame` the trellis's choice (row of the model's training frames);
@@ -75,6 +115,12 @@ class ResponseStream {
   std::deque<Eigen::Index> items_;
   Eigen::Index pushed_ = 0;
   Eigen::Index smoothed_ = 0;
+  // Neighbour synthesis: per input frame not yet output, its feature vector (A's full pose in
+  // the model frame, then the lagged pose); A's recent model-frame poses for the lag; the
+  // training frames' features.
+  std::deque<Eigen::VectorXd> features_;
+  std::deque<Eigen::VectorXd> recent_a_model_;
+  Eigen::MatrixXd training_features_;
   // A's latest frames (the last one, or heading_frames of them in the relative frame).
   MotionClip one_frame_;
   Eigen::MatrixXd emission_row_;
@@ -90,6 +136,8 @@ struct ResponseResult {
 };
 /// Checks `a` (the model's points, no NaN, at least one frame), then streams it.
 ResponseResult respond(const DualHmm& model, const MotionClip& a, const ResponseOptions& options);
+/// The same with the model's recorded settings (recorded_response_options).
+ResponseResult respond(const DualHmm& model, const MotionClip& a);
 
 /// Per frame, the mean over points of the Euclidean distance (mm) between `generated` and
 /// `truth` (both T × 3P). DimensionError when the shapes differ.
@@ -103,5 +151,15 @@ MotionClip mean_pose_baseline(const DualHmm& model, const MotionClip& a);
 /// (Euclidean, model frame; the same whatever dimensions the model keeps),
 /// copied to its full-space B frame (mapped back likewise).
 MotionClip nearest_neighbour_baseline(const DualHmm& model, const MotionClip& a);
+/// Baseline 3: for each input frame the mean of the full-space B frames of the `k` training A
+/// frames nearest in A's full pose (model frame), frame by frame (no state, no smoothing).
+/// k = 1 is baseline 2. Throws InvalidArgument for k < 1.
+MotionClip nearest_neighbours_mean_baseline(const DualHmm& model, const MotionClip& a, int k);
+
+/// The `k` rows of `candidates` (all rows when `subset` is empty, else the rows it lists)
+/// nearest to `query` in squared Euclidean distance, nearest first, ties by row order.
+std::vector<Eigen::Index> nearest_rows(const Eigen::Ref<const Eigen::MatrixXd>& candidates,
+                                       const Eigen::Ref<const Eigen::VectorXd>& query, int k,
+                                       const std::vector<Eigen::Index>& subset = {});
 
 }  // namespace duet

@@ -40,7 +40,7 @@ enum class WindowStart { Middle, ModelPrior };
 struct DecoderOptions {
   DecoderKind kind = DecoderKind::Online;
   int window = 10;
-  WindowStart window_start = WindowStart::Middle;
+  WindowStart window_start = WindowStart::ModelPrior;
   std::optional<int> latency_cap;
 };
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,13 @@ struct SceneTransform {
 /// shoulders) whose perpendicular on the ground is the facing direction.
 SceneTransform normalising_transform(const MotionClip& clip, const std::string& root,
                                      const std::string& left, const std::string& right);
+/// The root point and two points across the body, by name.
+struct BodyAxes {
+  std::string root, left, right;
+};
+/// The first known set (CMU BVH Hips/LeftUpLeg/RightUpLeg, CMU ASF, body vertices, hhi
+/// torso/shoulders) whose three points are all in `point_names`; none: nullopt.
+std::optional<BodyAxes> known_body_axes(const std::vector<std::string>& point_names);
 /// Chooses root/left/right from the point names it knows (CMU BVH, CMU ASF, hhi, body vertices).
 SceneTransform normalising_transform(const MotionClip& clip);
 

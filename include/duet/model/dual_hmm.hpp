@@ -94,6 +94,12 @@ struct DualHmmParts {
   Eigen::VectorXi next_frame;
   std::vector<std::vector<Eigen::Index>> clusters;
   Eigen::VectorXd mean_b_pose;
+  /// How the model answers by default, recorded by the choice that trained it (the decode
+  /// stage's ResponseOptions as JSON; null: none recorded, as in older files), and that choice
+  /// with every candidate's inner score (null: none). Kept as JSON because the response's
+  /// options live in the stage above.
+  nlohmann::json response;
+  nlohmann::json selection;
 };
 
 /// What training did: λ_B's Baum–Welch history and notes (e.g. a state whose Mahalanobis
@@ -131,6 +137,14 @@ class DualHmm {
   Eigen::VectorXd a_in_model_frame(const MotionClip& a, Eigen::Index frame,
                                    SceneTransform* model_from_room) const;
 
+  /// Records how the model answers by default and the choice that trained it (see
+  /// DualHmmParts::response and selection).
+  void record_choice(nlohmann::json response, nlohmann::json selection);
+
+  /// The training frame `lag` frames before `t` within t's training recording (its first frame
+  /// when the recording starts later).
+  Eigen::Index earlier_frame(Eigen::Index t, Eigen::Index lag) const;
+
   /// {"type": "dual_hmm", …every part}. from_json throws ParseError naming `source` and key.
   nlohmann::json to_json() const;
   static DualHmm from_json(const nlohmann::json& j, const std::string& source = "model");
@@ -140,6 +154,7 @@ class DualHmm {
 
  private:
   DualHmmParts p_;
+  Eigen::VectorXi recording_start_;  // per training frame, the first frame of its recording
 };
 
 }  // namespace duet

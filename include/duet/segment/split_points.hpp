@@ -23,13 +23,18 @@ struct ErrorCurves {
   Eigen::VectorXd difference;
 };
 
+/// The response the split compares by default: the thesis's trellis synthesis and its windowed
+/// decoder started on the middle state (thesis eq. 6.3.9), as the split was defined there.
+ResponseOptions split_response_options();
+
 /// Generates B from `a` twice through `model` — `options` with its decoder set to Standard, then
 /// to Windowed with `window` (thesis T) — and measures both against `b`. `a` and `b` must be at
 /// the model's rate with the same frame count; `b` must hold the model's B points (any order,
 /// extra points ignored). Throws DimensionError (frame counts), InvalidArgument (a B point
 /// missing, bad options).
 ErrorCurves error_difference_curves(const DualHmm& model, const MotionClip& a, const MotionClip& b,
-                                    int window, const ResponseOptions& options = {});
+                                    int window,
+                                    const ResponseOptions& options = split_response_options());
 
 /// How peaks become split points. `element` is the top-hat's flat structuring element length L
 /// (frames); a split is the arg max (earliest on ties) of each maximal run of frames whose
@@ -69,7 +74,8 @@ struct PairSplit {
   SplitResult split;
 };
 PairSplit split_pair(const DualHmm& model, const TrainingPair& pair, int window,
-                     const SplitOptions& split, const ResponseOptions& response = {});
+                     const SplitOptions& split,
+                     const ResponseOptions& response = split_response_options());
 
 /// Frame indices at `from_fps` moved to the nearest frame at `to_fps` (round(f · to / from)),
 /// for using splits found at a model's rate on clips at another. Duplicates collapse.
