@@ -121,9 +121,10 @@ void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags) {
                     "one eigenspace for A and one for B instead of one pooled");
   command
       ->add_option("--synthesis", flags.synthesis,
-                   "how B is made: neighbours (mean of B over A's nearest training frames) or "
-                   "trellis (the thesis); default: chosen on the training pairs")
-      ->check(CLI::IsMember({"neighbours", "trellis"}));
+                   "how B is made: neighbours (mean of B over A's nearest training frames), "
+                   "trellis (the thesis) or blend (their mean); default: chosen on the training "
+                   "pairs")
+      ->check(CLI::IsMember({"neighbours", "trellis", "blend"}));
   command->add_option("--neighbours", flags.neighbours,
                       "neighbours: how many training frames to average (default: chosen among "
                       "1, 5, 20, 80)");
@@ -173,10 +174,7 @@ ResponseChoiceOptions to_choice_options(const DualTrainFlags& flags,
     o.covariance = *flags.covariance == "full" ? CovarianceType::Full : CovarianceType::Diagonal;
   if (flags.dims) o.dims = *flags.dims;
   if (flags.energy) o.energy = *flags.energy;
-  if (flags.synthesis) {
-    o.try_neighbours = *flags.synthesis == "neighbours";
-    o.try_trellis = *flags.synthesis == "trellis";
-  }
+  if (flags.synthesis) o.synthesis = parse_synthesis_kind(*flags.synthesis);
   if (flags.neighbours) o.neighbour_counts = {*flags.neighbours};
   if (flags.lag_seconds) o.lag_seconds = {*flags.lag_seconds};
   o.threads = flags.threads;
@@ -219,7 +217,7 @@ void add_response_flags(CLI::App* command, ResponseFlags& flags, bool with_decod
         ->add_option("--synthesis", flags.synthesis,
                      "override the model's: neighbours (mean of B over A's nearest training "
                      "frames) or trellis (the thesis)")
-        ->check(CLI::IsMember({"neighbours", "trellis"}));
+        ->check(CLI::IsMember({"neighbours", "trellis", "blend"}));
     command->add_option("--neighbours", flags.neighbours,
                         "neighbours: training frames to average (default: the model's)");
     command->add_option("--lag-frames", flags.lag_frames,

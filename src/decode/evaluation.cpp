@@ -254,8 +254,9 @@ void validate(const ResponseChoiceOptions& o) {
   for (const double l : o.lag_seconds)
     if (!(std::isfinite(l) && l >= 0.0))
       problems.push_back(fmt::format("response choice: lags must be finite and ≥ 0, got {}", l));
-  if (!o.try_neighbours && !o.try_trellis)
-    problems.emplace_back("response choice: neither neighbour means nor the trellis to try");
+  if (!o.try_trellis && o.synthesis && *o.synthesis != SynthesisKind::Neighbours)
+    problems.emplace_back("response choice: the trellis is needed for synthesis " +
+                          to_string(*o.synthesis));
   if (o.energy && !(*o.energy > 0.0 && *o.energy <= 1.0))
     problems.push_back(fmt::format("response choice: energy must be in (0, 1], got {}", *o.energy));
   if (o.blocks < 2)
@@ -386,7 +387,7 @@ ResponseChoice choose_response_model(
     }
   }
   std::vector<ResponseConfig> responses;
-  for (const int k : options.try_neighbours ? options.neighbour_counts : std::vector<int>{}) {
+  for (const int k : options.neighbour_counts) {
     for (const double lag : options.lag_seconds) {
       for (const bool within : {false, true}) {
         if (within && !options.try_within_state) continue;
@@ -402,7 +403,24 @@ ResponseChoice choose_response_model(
       }
     }
   }
-  if (options.try_trellis) responses.push_back({"trellis", thesis_response_options(), true});
+  if (options.try_trellis) {
+    responses.push_back({"trellis", thesis_response_options(), true});
+    ResponseConfig rule{"trellis/thesis-rule", thesis_response_options(), true};
+    rule.options.trellis.rule = TrellisRule::Thesis;
+    responses.push_back(std::move(rule));
+    {
+      for (const int k : options.neighbour_counts) {
+        ResponseConfig blend{fmt::format("blend/k{}", k), thesis_response_options(), true};
+        blend.options.synthesis = SynthesisKind::Blend;
+        blend.options.neighbours.k = k;
+        responses.push_back(std::move(blend));
+      }
+    }
+  }
+  if (options.synthesis)
+    std::erase_if(responses, [&](const ResponseConfig& r) {
+      return r.options.synthesis != *options.synthesis;
+    });
   const std::size_t baselines = options.neighbour_counts.size();
 
   // errors[config][fold][response or baseline][held-out recording]

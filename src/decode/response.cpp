@@ -37,12 +37,21 @@ void validate(const ResponseOptions& options) {
 SynthesisKind parse_synthesis_kind(const std::string& name) {
   if (name == "neighbours") return SynthesisKind::Neighbours;
   if (name == "trellis") return SynthesisKind::Trellis;
+  if (name == "blend") return SynthesisKind::Blend;
   throw InvalidArgument(
-      fmt::format("unknown synthesis '{}': expected neighbours or trellis", name));
+      fmt::format("unknown synthesis '{}': expected neighbours, trellis or blend", name));
 }
 
 std::string to_string(SynthesisKind kind) {
-  return kind == SynthesisKind::Neighbours ? "neighbours" : "trellis";
+  switch (kind) {
+    case SynthesisKind::Neighbours:
+      return "neighbours";
+    case SynthesisKind::Blend:
+      return "blend";
+    case SynthesisKind::Trellis:
+      break;
+  }
+  return "trellis";
 }
 
 nlohmann::json to_json(const ResponseOptions& o) {
@@ -186,7 +195,7 @@ ResponseStream::ResponseStream(const DualHmm& model, const ResponseOptions& opti
   one_frame_.fps = model.parts().fps;
   one_frame_.positions_mm.resize(0, 3 * static_cast<Eigen::Index>(one_frame_.point_names.size()));
   emission_row_.resize(1, model.states());
-  if (options_.synthesis == SynthesisKind::Neighbours)
+  if (options_.synthesis != SynthesisKind::Trellis)
     training_features_ = training_features(model, options_.neighbours);
 }
 
@@ -221,7 +230,7 @@ std::vector<GeneratedFrame> ResponseStream::push(
   p.emission_a.log_likelihoods(reduced.transpose(), emission_row_);
   a_reduced_.push_back(reduced);
   model_from_room_.push_back(tr);
-  if (options_.synthesis == SynthesisKind::Neighbours) {
+  if (options_.synthesis != SynthesisKind::Trellis) {
     const NeighbourOptions& n = options_.neighbours;
     recent_a_model_.push_back(in_model);
     while (static_cast<Eigen::Index>(recent_a_model_.size()) > n.lag_frames + 1)
@@ -286,18 +295,24 @@ void ResponseStream::synthesise(Eigen::Index frame, int state, Eigen::Index item
                                 std::vector<GeneratedFrame>& out) {
   const auto& p = model_->parts();
   Eigen::VectorXd pose;
-  if (options_.synthesis == SynthesisKind::Neighbours) {
+  if (options_.synthesis != SynthesisKind::Neighbours) {
+    pose = options_.reconstruct_reduced
+               ? p.eigenspace_b.reconstruct(p.b_reduced.row(item).transpose())
+               : Eigen::VectorXd(p.b_frames.row(item).transpose());
+  }
+  if (options_.synthesis != SynthesisKind::Trellis) {
     const NeighbourOptions& n = options_.neighbours;
     static const std::vector<Eigen::Index> all;
     const auto& subset = n.within_state ? p.clusters[static_cast<std::size_t>(state)] : all;
     const std::vector<Eigen::Index> rows = nearest_rows(
         training_features_, features_[static_cast<std::size_t>(frame - base_)], n.k, subset);
-    item = rows.front();
-    pose = mean_of_rows(p.b_frames, rows);
-  } else {
-    pose = options_.reconstruct_reduced
-               ? p.eigenspace_b.reconstruct(p.b_reduced.row(item).transpose())
-               : Eigen::VectorXd(p.b_frames.row(item).transpose());
+    const Eigen::VectorXd mean = mean_of_rows(p.b_frames, rows);
+    if (options_.synthesis == SynthesisKind::Blend) {
+      pose = 0.5 * (pose + mean);
+    } else {
+      item = rows.front();
+      pose = mean;
+    }
   }
   states_.push_back(state);
   items_.push_back(item);

@@ -134,16 +134,16 @@ CandidateSelection select_by_inner_cross_validation(
 /// The automatic choice of a response model from its training pairs alone (beyond the thesis:
 /// what `duet train dual` does without configuration flags). Candidates: every training
 /// configuration (frame × states; diagonal Σ, `dims` PCA dimensions) crossed with every response
-/// (neighbour means with k × lag × {all frames, the decoded state's cluster}, and the thesis's
-/// trellis). Inner validation: leave one group out (groups: pairs of people, or one a pair);
-/// with a single group every pair is cut into `blocks` contiguous parts and each part is held
-/// out in turn. A candidate's score is the MEDIAN over the held-out recordings (parts) of its
-/// error averaged over the decoder settings: with three or four groups, one unusual pair of
-/// people decides a mean (measured: a mean picked the wrong frame in 8 of 18 hhi folds), and a
-/// median does not. Least score wins; ties: the first in grid order. The chosen response is
-/// recorded in the model (DualHmmParts::response), the selection with every score in
-/// DualHmmParts::selection, with the k of baseline 3 chosen the same way among the
-/// frame-by-frame neighbour means in the chosen frame.
+/// (neighbour means with k × lag × {all frames, the decoded state's cluster}, the thesis's
+/// trellis with either rule, and the blend of trellis and neighbour mean for each k). Inner
+/// validation: leave one group out (groups: pairs of people, or one a pair); with a single group
+/// every pair is cut into `blocks` contiguous parts and each part is held out in turn. A
+/// candidate's score is the MEDIAN over the held-out recordings (parts) of its error averaged over
+/// the decoder settings: with three or four groups, one unusual pair of people decides a mean
+/// (measured: a mean picked the wrong frame in 8 of 18 hhi folds), and a median does not. Least
+/// score wins; ties: the first in grid order. The chosen response is recorded in the model
+/// (DualHmmParts::response), the selection with every score in DualHmmParts::selection, with the k
+/// of baseline 3 chosen the same way among the frame-by-frame neighbour means in the chosen frame.
 struct ResponseChoiceOptions {
   DualHmmOptions base;  ///< seed, iterations, tolerance, floor; frame/states/dims are the grid's
   std::vector<ResponseFrame> frames{ResponseFrame::Room, ResponseFrame::Relative};
@@ -154,9 +154,9 @@ struct ResponseChoiceOptions {
   std::optional<double> energy;  ///< set: the fewest dimensions holding it, instead of `dims`
   std::vector<int> neighbour_counts{1, 5, 20, 80};
   std::vector<double> lag_seconds{0.0, 1.0};
-  bool try_neighbours = true;
+  std::optional<SynthesisKind> synthesis;  ///< set: only candidates of this kind
   bool try_within_state = true;
-  bool try_trellis = true;
+  bool try_trellis = true;  ///< the trellis and the blends (the only ones for Trellis, Blend)
   int blocks = 3;
   int capped_latency = 2;
   int threads = 0;  ///< 0: all cores; the choice does not depend on it

@@ -28,8 +28,9 @@ namespace duet {
 /// compares A's pose `lag_frames` earlier (weighted by `lag_weight`), so a partner who follows
 /// A late can be answered. Measured on new people, a mean over many neighbours beats a single
 /// training frame: the single nearest frame carries that training pair's own quirks.
-enum class SynthesisKind { Trellis, Neighbours };
-/// "trellis" | "neighbours"; InvalidArgument otherwise.
+/// Blend: the mean of the two (the trellis's frame and the neighbour mean), whose errors differ.
+enum class SynthesisKind { Trellis, Neighbours, Blend };
+/// "trellis" | "neighbours" | "blend"; InvalidArgument otherwise.
 SynthesisKind parse_synthesis_kind(const std::string& name);
 std::string to_string(SynthesisKind kind);
 
