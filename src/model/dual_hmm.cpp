@@ -154,42 +154,11 @@ void to_model_frame(const TrainingPair& pair, const DualHmmOptions& options, Eig
   }
 }
 
-Eigen::MatrixXd gaussians_means(const GaussianEmission& e) {
-  Eigen::MatrixXd m(e.states(), e.dims());
-  for (Eigen::Index i = 0; i < e.states(); ++i) m.row(i) = e.state(i).mean().transpose();
-  return m;
-}
-
-nlohmann::json emission_to_json(const GaussianEmission& e) {
-  nlohmann::json covs = nlohmann::json::array();
-  for (const auto& g : e.gaussians()) covs.push_back(matrix_to_json(g.covariance()));
-  return {{"covariance", e.covariance_type() == CovarianceType::Full ? "full" : "diagonal"},
-          {"means", matrix_to_json(gaussians_means(e))},
-          {"covariances", covs}};
-}
-
 const nlohmann::json& at(const nlohmann::json& j, const std::string& key, const std::string& where,
                          const std::string& source) {
   if (!j.is_object() || !j.contains(key))
     throw ParseError(source, {}, fmt::format("key '{}.{}' in the dual model", where, key));
   return j.at(key);
-}
-
-GaussianEmission emission_from_json(const nlohmann::json& j, const std::string& where,
-                                    const std::string& source) {
-  const Eigen::MatrixXd means =
-      matrix_from_json(at(j, "means", where, source), where + ".means", source);
-  const auto& covs = at(j, "covariances", where, source);
-  if (!covs.is_array() || static_cast<Eigen::Index>(covs.size()) != means.rows())
-    throw ParseError(source, {}, fmt::format("'{}.covariances': one matrix per state", where));
-  std::vector<Gaussian> gs;
-  for (Eigen::Index i = 0; i < means.rows(); ++i)
-    gs.emplace_back(means.row(i).transpose(),
-                    matrix_from_json(covs[static_cast<std::size_t>(i)],
-                                     fmt::format("{}.covariances[{}]", where, i), source));
-  const std::string type = at(j, "covariance", where, source).get<std::string>();
-  return GaussianEmission(std::move(gs),
-                          type == "full" ? CovarianceType::Full : CovarianceType::Diagonal);
 }
 
 }  // namespace
@@ -374,8 +343,8 @@ nlohmann::json DualHmm::to_json() const {
       {"eigenspace_a", p_.eigenspace_a.to_json()},
       {"initial", vector_to_json(p_.initial)},
       {"transition", matrix_to_json(p_.transition)},
-      {"emission_a", emission_to_json(p_.emission_a)},
-      {"emission_b", emission_to_json(p_.emission_b)},
+      {"emission_a", p_.emission_a.to_json()},
+      {"emission_b", p_.emission_b.to_json()},
       {"a_reduced", matrix_to_json(p_.a_reduced)},
       {"b_reduced", matrix_to_json(p_.b_reduced)},
       {"b_frames", matrix_to_json(p_.b_frames)},
@@ -410,8 +379,10 @@ DualHmm DualHmm::from_json(const nlohmann::json& j, const std::string& source) {
                          : Eigenspace::from_json(at(j, "eigenspace_b", w, source), source);
     p.initial = vector_from_json(at(j, "initial", w, source), "dual.initial", source);
     p.transition = matrix_from_json(at(j, "transition", w, source), "dual.transition", source);
-    p.emission_a = emission_from_json(at(j, "emission_a", w, source), "dual.emission_a", source);
-    p.emission_b = emission_from_json(at(j, "emission_b", w, source), "dual.emission_b", source);
+    p.emission_a =
+        GaussianEmission::from_json(at(j, "emission_a", w, source), "dual.emission_a", source);
+    p.emission_b =
+        GaussianEmission::from_json(at(j, "emission_b", w, source), "dual.emission_b", source);
     p.a_reduced = matrix_from_json(at(j, "a_reduced", w, source), "dual.a_reduced", source);
     p.b_reduced = matrix_from_json(at(j, "b_reduced", w, source), "dual.b_reduced", source);
     p.b_frames = matrix_from_json(at(j, "b_frames", w, source), "dual.b_frames", source);

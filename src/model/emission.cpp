@@ -9,6 +9,7 @@
 
 #include "duet/io/error.hpp"
 #include "duet/io/parallel.hpp"
+#include "duet/model/model_file.hpp"
 #include "simd_kernels.hpp"
 
 namespace duet {
@@ -171,6 +172,59 @@ Eigen::VectorXd GaussianEmission::sample(Eigen::Index j, std::mt19937_64& rng) c
     z(k) = std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * std::numbers::pi * uniform());
   }
   return g.mean() + g.cholesky_lower() * z;
+}
+
+nlohmann::json GaussianEmission::to_json() const {
+  Eigen::MatrixXd means(states(), dims());
+  nlohmann::json covariances = nlohmann::json::array();
+  for (Eigen::Index j = 0; j < states(); ++j) {
+    means.row(j) = state(j).mean().transpose();
+    covariances.push_back(matrix_to_json(state(j).covariance()));
+  }
+  return {{"covariance", type_ == CovarianceType::Full ? "full" : "diagonal"},
+          {"means", matrix_to_json(means)},
+          {"covariances", std::move(covariances)}};
+}
+
+GaussianEmission GaussianEmission::from_json(const nlohmann::json& j, const std::string& where,
+                                             const std::string& source) {
+  auto fail = [&](const std::string& expected) {
+    return ParseError(source, FileLocation::nowhere(), expected);
+  };
+  if (!j.is_object()) throw fail(fmt::format("{}: an object holding the Gaussian states", where));
+  for (const char* key : {"covariance", "means", "covariances"}) {
+    if (!j.contains(key)) throw fail(fmt::format("key {}.{}", where, key));
+  }
+  const nlohmann::json& type_json = j.at("covariance");
+  const std::string type_name = type_json.is_string() ? type_json.get<std::string>() : "";
+  if (type_name != "full" && type_name != "diagonal") {
+    throw fail(fmt::format("{}.covariance \"full\" or \"diagonal\"", where));
+  }
+  const Eigen::MatrixXd means = matrix_from_json(j.at("means"), where + ".means", source);
+  const nlohmann::json& covariances = j.at("covariances");
+  const Eigen::Index n = means.rows();
+  const Eigen::Index d = means.cols();
+  if (n == 0 || d == 0) throw fail(fmt::format("{}.means: at least one state of ≥ 1 dims", where));
+  if (!covariances.is_array() || static_cast<Eigen::Index>(covariances.size()) != n) {
+    throw fail(fmt::format("{}.covariances: one matrix per state ({})", where, n));
+  }
+  std::vector<Gaussian> gaussians;
+  gaussians.reserve(static_cast<std::size_t>(n));
+  for (Eigen::Index s = 0; s < n; ++s) {
+    const std::string key = fmt::format("{}.covariances[{}]", where, s);
+    Eigen::MatrixXd covariance =
+        matrix_from_json(covariances[static_cast<std::size_t>(s)], key, source);
+    if (covariance.rows() != d || covariance.cols() != d) {
+      throw fail(fmt::format("{} of size {}×{}", key, d, d));
+    }
+    try {
+      gaussians.emplace_back(means.row(s).transpose(), std::move(covariance));
+    } catch (const NumericalError&) {
+      throw fail(key + " positive definite");
+    }
+  }
+  return GaussianEmission(std::move(gaussians),
+                          type_name == "full" ? CovarianceType::Full : CovarianceType::Diagonal);
 }
 
 }  // namespace duet

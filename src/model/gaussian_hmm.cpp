@@ -386,21 +386,12 @@ HmmSample GaussianHmm::sample(Eigen::Index frames, std::mt19937_64& rng) const {
 }
 
 nlohmann::json GaussianHmm::to_json() const {
-  nlohmann::json j;
+  nlohmann::json j = emission_.to_json();
   j["type"] = "gaussian_hmm";
   j["states"] = states();
   j["dims"] = dims();
-  j["covariance"] = emission_.covariance_type() == CovarianceType::Full ? "full" : "diagonal";
   j["initial"] = vector_to_json(initial_);
   j["transition"] = matrix_to_json(transition_);
-  Eigen::MatrixXd means(states(), dims());
-  nlohmann::json covariances = nlohmann::json::array();
-  for (Eigen::Index s = 0; s < states(); ++s) {
-    means.row(s) = emission_.state(s).mean().transpose();
-    covariances.push_back(matrix_to_json(emission_.state(s).covariance()));
-  }
-  j["means"] = matrix_to_json(means);
-  j["covariances"] = covariances;
   return j;
 }
 
@@ -411,44 +402,22 @@ GaussianHmm GaussianHmm::from_json(const nlohmann::json& j, const std::string& s
   if (!j.is_object() || j.value("type", std::string()) != "gaussian_hmm") {
     throw fail("an object with \"type\": \"gaussian_hmm\"");
   }
-  for (const char* key : {"covariance", "initial", "transition", "means", "covariances"}) {
+  for (const char* key : {"initial", "transition"}) {
     if (!j.contains(key)) throw fail(fmt::format("key hmm.{}", key));
   }
-  const std::string covariance =
-      j["covariance"].is_string() ? j["covariance"].get<std::string>() : "";
-  if (covariance != "full" && covariance != "diagonal") {
-    throw fail("hmm.covariance \"full\" or \"diagonal\"");
-  }
-  const CovarianceType type =
-      covariance == "full" ? CovarianceType::Full : CovarianceType::Diagonal;
+  // The emission's keys sit at the top level of an HMM file.
+  GaussianEmission emission = GaussianEmission::from_json(j, "hmm", source);
   Eigen::VectorXd initial = vector_from_json(j["initial"], "hmm.initial", source);
   Eigen::MatrixXd transition = matrix_from_json(j["transition"], "hmm.transition", source);
-  const Eigen::MatrixXd means = matrix_from_json(j["means"], "hmm.means", source);
   const Eigen::Index n = initial.size();
-  if (n == 0 || transition.rows() != n || transition.cols() != n || means.rows() != n ||
-      !j["covariances"].is_array() || static_cast<Eigen::Index>(j["covariances"].size()) != n) {
+  if (n == 0 || transition.rows() != n || transition.cols() != n || emission.states() != n) {
     throw fail(
         fmt::format("hmm.transition {0}×{0}, hmm.means {0} rows and {0} hmm.covariances "
                     "for {0} states",
                     n));
   }
-  std::vector<Gaussian> gaussians;
-  for (Eigen::Index s = 0; s < n; ++s) {
-    const std::string where = fmt::format("hmm.covariances[{}]", s);
-    Eigen::MatrixXd cov =
-        matrix_from_json(j["covariances"][static_cast<std::size_t>(s)], where, source);
-    if (cov.rows() != means.cols() || cov.cols() != means.cols()) {
-      throw fail(fmt::format("{} of size {}×{}", where, means.cols(), means.cols()));
-    }
-    try {
-      gaussians.emplace_back(means.row(s).transpose(), std::move(cov));
-    } catch (const NumericalError&) {
-      throw fail(where + " positive definite");
-    }
-  }
   try {
-    return GaussianHmm(std::move(initial), std::move(transition),
-                       GaussianEmission(std::move(gaussians), type));
+    return GaussianHmm(std::move(initial), std::move(transition), std::move(emission));
   } catch (const Error& e) {
     throw fail(std::string("consistent HMM parameters (") + e.what() + ")");
   }

@@ -5,7 +5,9 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "duet/model/gaussian.hpp"
@@ -75,6 +77,17 @@ class GaussianEmission final : public Emission {
 
   /// One draw from state j's Gaussian: μ_j + L_j z, z ~ N(0, I) from `rng`.
   Eigen::VectorXd sample(Eigen::Index j, std::mt19937_64& rng) const;
+
+  /// {"covariance": "full" | "diagonal", "means": n × d, "covariances": [n matrices d × d]},
+  /// matrices as matrix_to_json. Every model file that holds Gaussian states embeds this object
+  /// (the HMM's at its top level, the dual model's as "emission_a" and "emission_b").
+  nlohmann::json to_json() const;
+  /// The inverse of to_json; keys other than those three are ignored. Throws ParseError naming
+  /// `source` and the key — `where` prefixes the key names ("hmm", "dual.emission_a") — for a
+  /// missing key, an unknown covariance type, no states, a matrix of the wrong shape, or a
+  /// covariance that is not positive definite.
+  static GaussianEmission from_json(const nlohmann::json& j, const std::string& where,
+                                    const std::string& source = "model");
 
  private:
   // Recomputes the whitening of state j (or of every state) after states_ changed.
