@@ -25,7 +25,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d video)
+# The installed package's config finds the same components (cmake/DuetInstall.cmake).
+set(DUET_OPENCV_COMPONENTS core imgproc imgcodecs videoio calib3d video)
+find_package(OpenCV 4 REQUIRED COMPONENTS ${DUET_OPENCV_COMPONENTS})
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
@@ -92,9 +94,4 @@ if(DUET_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 
-include(GNUInstallDirs)
-install(TARGETS duet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS ${DUET_STAGE_TARGETS} duet_all EXPORT duetTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/duet DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT duetTargets NAMESPACE duet:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/duet)
+include(cmake/DuetInstall.cmake)

@@ -1,6 +1,8 @@
 # Small helpers so a stage, a test or a benchmark is one line.
 
 set(DUET_STAGE_TARGETS "" CACHE INTERNAL "")
+# The stages that link OpenCV: the installed package's config finds OpenCV only when one does.
+set(DUET_OPENCV_STAGES "" CACHE INTERNAL "")
 
 function(duet_set_warnings target)
   if(MSVC)
@@ -28,7 +30,8 @@ function(duet_set_warnings target)
 endfunction()
 
 # duet_add_stage(NAME [DEPENDS stage... [OPENCV]]) builds src/NAME/*.cpp into duet_NAME
-# (alias duet::NAME). A stage whose folder holds no sources yet is skipped.
+# (alias duet::NAME, and duet::NAME once installed: EXPORT_NAME), its public headers in
+# include/duet/NAME/. A stage whose folder holds no sources yet is skipped.
 function(duet_add_stage name)
   cmake_parse_arguments(ARG "" "" "DEPENDS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
@@ -44,12 +47,15 @@ function(duet_add_stage name)
   foreach(dep IN LISTS ARG_DEPENDS)
     if(dep STREQUAL "OPENCV")
       target_link_libraries(duet_${name} PUBLIC ${OpenCV_LIBS})
-      target_include_directories(duet_${name} SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+      # OpenCV's imported targets carry their include folders to an installed duet's users.
+      target_include_directories(duet_${name} SYSTEM
+                                 PUBLIC "$<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>")
+      set(DUET_OPENCV_STAGES ${DUET_OPENCV_STAGES} ${name} CACHE INTERNAL "")
     elseif(TARGET duet_${dep})
       target_link_libraries(duet_${name} PUBLIC duet_${dep})
     endif()
   endforeach()
-  set_target_properties(duet_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(duet_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
   duet_set_warnings(duet_${name})
   set(DUET_STAGE_TARGETS ${DUET_STAGE_TARGETS} duet_${name} CACHE INTERNAL "")
 endfunction()

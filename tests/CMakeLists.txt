@@ -48,3 +48,12 @@ foreach(target IN ITEMS model_simd_kernels_test model_hmm_kernels_test model_gau
       ENVIRONMENT "DUET_SIMD=portable;DUET_DATA=${DUET_TEST_DATA}" LABELS "unit;model")
   endif()
 endforeach()
+
+# The installed package as a separate project uses it: scripts/check-install.sh installs this
+# build into a prefix under it, builds examples/ against it with find_package(duet) and runs both
+# examples on the data (seconds). It needs the whole tree built first, as `make test` does; not a
+# unit test (CI's sanitizer build runs -L unit only). Skipped without the data.
+add_test(NAME install_examples
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-install.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(install_examples PROPERTIES
+  ENVIRONMENT "DUET_DATA=${DUET_TEST_DATA}" LABELS "install" SKIP_RETURN_CODE 77 TIMEOUT 900)
