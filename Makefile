@@ -1,11 +1,12 @@
-# The README's two commands: `make demo` and `make test`. Both install what is missing,
-# configure and build Release in build/, then run the demo or the whole test suite.
+# The README's two commands: `make demo` and `make test`. Both install what is missing and
+# configure Release in build/; `make demo` builds only the duet executable (and the libraries it
+# links) and runs the demo, `make test` builds everything (tests, benchmarks) and runs the suite.
 BUILD      ?= build
 JOBS       ?= $(shell nproc)
 DUET_DATA  ?= $(abspath ../shared/data)
 export DUET_DATA
 
-.PHONY: all deps configure build test demo bench format clean
+.PHONY: all deps configure build build-duet test demo bench format clean
 
 all: build
 
@@ -20,10 +21,13 @@ configure: $(BUILD)/CMakeCache.txt
 build: deps configure
 	cmake --build $(BUILD) -j $(JOBS)
 
+build-duet: deps configure
+	cmake --build $(BUILD) -j $(JOBS) --target duet
+
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
-demo: build
+demo: build-duet
 	@scripts/ensure-data.sh
 	$(BUILD)/duet demo
 
