@@ -1,6 +1,7 @@
-// The character's response through duet's library: a dual HMM trained on the hhi handshakes of
-// pairs of people 0–3 (leader as A, follower as B) answers the leader of pair 4's first
-// handshake; B's generated poses are written as pose CSV and compared with the real follower.
+// The character's response through duet's library: a response model chosen and trained on the
+// hhi handshakes of pairs of people 0–3 (leader as A, follower as B), as `duet train dual` does,
+// answers the leader of pair 4's first handshake; B's generated poses are written as pose CSV
+// and compared with the real follower.
 // Usage: respond_clip HHI_FOLDER OUT.csv
 #include <algorithm>
 #include <cstdio>
@@ -32,12 +33,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    std::vector<duet::TrainingPair> training;
+    std::vector<duet::NamedPair> training;
+    std::vector<int> people;  // inner validation leaves one pair of people out at a time
     std::optional<duet::TrainingPair> held_out;
     for (const duet::hhi::Recording& recording : duet::hhi::list_recordings(argv[1])) {
       if (recording.action != "shaking") continue;
       if (recording.pair != 4) {
-        training.push_back(read_pair(recording));
+        training.push_back({"", read_pair(recording)});
+        people.push_back(recording.pair);
       } else if (!held_out) {
         held_out = read_pair(recording);
       }
@@ -46,15 +49,15 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "respond_clip: %s lacks the handshakes of pairs 0-4\n", argv[1]);
       return 1;
     }
-    duet::DualHmmOptions options;
-    options.hmm.states = 8;
-    const duet::DualHmm model = duet::DualHmm::train(training, options);
-    const duet::ResponseResult response = duet::respond(model, held_out->a, {});
+    const duet::ResponseChoice choice = duet::choose_response_model(training, people, {});
+    const duet::DualHmm& model = choice.model;
+    // The settings the choice recorded in the model.
+    const duet::ResponseResult response = duet::respond(model, held_out->a);
     duet::write_pose_csv(argv[2], response.b);
     const Eigen::VectorXd error_mm =
         duet::per_frame_error_mm(response.b.positions_mm, held_out->b.positions_mm);
-    std::printf("%zu training pairs, %ld states: %ld frames of B in %s, mean error %.0f mm\n",
-                training.size(), static_cast<long>(model.states()),
+    std::printf("%zu training pairs, chose %s: %ld frames of B in %s, mean error %.0f mm\n",
+                training.size(), choice.chosen.c_str(),
                 static_cast<long>(response.b.frames()), argv[2], error_mm.mean());
   } catch (const duet::Error& e) {
     std::fprintf(stderr, "respond_clip: %s\n", e.what());
