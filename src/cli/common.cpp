@@ -45,6 +45,55 @@ LoadedMotion read_motion_reporting(const std::filesystem::path& path,
 
 void print_json(const nlohmann::json& value) { std::cout << value.dump(2) << std::endl; }
 
+ClipPreparationOptions FirstFrameFlags::to_options(std::optional<double> fps,
+                                                   std::vector<std::string>& problems) const {
+  ClipPreparationOptions options;
+  if (drop_first) options.drop_first = *drop_first;
+  options.keep_rest_pose = keep_rest_pose;
+  options.fps = fps;
+  for (const std::string& problem : options.validate()) {
+    if (problem.rfind("drop_first", 0) == 0) {
+      problems.push_back("--drop-first" + problem.substr(std::string("drop_first").size()));
+    } else if (problem.rfind("fps", 0) == 0) {
+      problems.push_back("--fps" + problem.substr(3));
+    } else {
+      problems.push_back(problem);
+    }
+  }
+  if (drop_first && keep_rest_pose) {
+    problems.push_back("give --drop-first N or --keep-rest-pose, not both");
+  }
+  return options;
+}
+
+void add_first_frame_flags(CLI::App* command, FirstFrameFlags& flags, const std::string& inputs) {
+  command->add_option_function<long>(
+      "--drop-first", [&flags](const long& count) { flags.drop_first = count; },
+      fmt::format("drop exactly this many frames from the start of {} (default: frame 0 only "
+                  "when it is an added rest pose, as in CMU BVH files)",
+                  inputs));
+  command->add_flag("--keep-rest-pose", flags.keep_rest_pose,
+                    "keep frame 0 even when it looks like an added rest pose (arms out, far "
+                    "from frame 1)");
+}
+
+void warn_preparation(const PreparedClip& prepared) {
+  for (std::size_t i = 0; i < prepared.warnings.size(); ++i) {
+    if (i == 0 && prepared.rest_pose_dropped) {
+      warn(prepared.warnings[i] + " (--keep-rest-pose or --drop-first 0 keeps it)");
+    } else {
+      warn(prepared.warnings[i]);
+    }
+  }
+}
+
+bool is_video_path(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".mp4" || ext == ".avi" || ext == ".mkv" || ext == ".mov";
+}
+
 void warn(const std::string& message) { fmt::print(stderr, "duet: warning: {}\n", message); }
 
 ProgressBar::ProgressBar(std::string label, long total)

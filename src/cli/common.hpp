@@ -7,10 +7,12 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "duet/io/body_model.hpp"
+#include "duet/io/clip_preparation.hpp"
 #include "duet/io/motion_file.hpp"
 
 namespace duet::cli {
@@ -27,6 +29,27 @@ void add_motion_read_flags(CLI::App* command, MotionReadFlags& flags);
 
 /// Reads a motion file with the flags, printing the reader's warnings on standard error.
 LoadedMotion read_motion_reporting(const std::filesystem::path& path, const MotionReadFlags& flags);
+
+/// `--drop-first N | --keep-rest-pose`: what is dropped from the start of every motion file
+/// before it is modelled (duet/io/clip_preparation.hpp). Neither given: frame 0 is dropped when
+/// it is an added rest pose (the CMU BVH files' T-pose), with a warning.
+struct FirstFrameFlags {
+  std::optional<long> drop_first;
+  bool keep_rest_pose = false;
+  /// The library's options (gap filling on; resampling to `fps` when given). Appends what is
+  /// wrong, named by flag, to `problems`.
+  ClipPreparationOptions to_options(std::optional<double> fps,
+                                    std::vector<std::string>& problems) const;
+};
+/// Adds --drop-first and --keep-rest-pose; `inputs` names what they apply to ("every input").
+void add_first_frame_flags(CLI::App* command, FirstFrameFlags& flags,
+                           const std::string& inputs = "every input");
+/// Prints a prepared clip's warnings on standard error (a dropped rest pose's with the flags
+/// that keep it).
+void warn_preparation(const PreparedClip& prepared);
+
+/// Whether `path` names a video file by its extension (.mp4, .avi, .mkv, .mov; any case).
+bool is_video_path(const std::filesystem::path& path);
 
 void print_json(const nlohmann::json& value);
 void warn(const std::string& message);  ///< "duet: warning: …" on standard error

@@ -58,18 +58,6 @@ struct CompositeArgs {
   MotionReadFlags read;  // for the character; the person's file has its own unit
 };
 
-std::string lower_extension(const fs::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
-bool is_video_path(const fs::path& path) {
-  const std::string ext = lower_extension(path);
-  return ext == ".mp4" || ext == ".avi" || ext == ".mkv" || ext == ".mov";
-}
-
 void validate(const CompositeArgs& a) {
   std::string problems;
   std::array<double, 3> light{};

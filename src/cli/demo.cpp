@@ -234,8 +234,10 @@ void run(const DemoArgs& args) {
   step(1, "training the tracking HMM and the dual response model");
   MotionReadFlags cmu;
   cmu.unit = "cmu";
-  const MotionClip a_all = read_clip_for_model(a_file, cmu, kFps, 1);
-  const MotionClip b_all = read_clip_for_model(b_file, cmu, kFps, 1);
+  FirstFrameFlags t_pose;  // frame 0 of every CMU BVH file
+  t_pose.drop_first = 1;
+  const MotionClip a_all = read_clip_for_model(a_file, cmu, kFps, t_pose);
+  const MotionClip b_all = read_clip_for_model(b_file, cmu, kFps, t_pose);
   const Eigen::Index half = a_all.frames() / 2;
   const MotionClip a_train = slice_frames(a_all, 0, half), b_train = slice_frames(b_all, 0, half);
   Eigen::Index test_frames = a_all.frames() - half;
@@ -249,9 +251,9 @@ void run(const DemoArgs& args) {
   track_options.hmm.states = config.track_states;
   track_options.hmm.baum_welch.seed = args.seed;
   track_options.hmm.baum_welch.threads = args.threads;
-  const std::vector<MotionClip> track_clips = {read_clip_for_model(shake_a, cmu, kFps, 1),
-                                               read_clip_for_model(shake_b, cmu, kFps, 1), a_train,
-                                               b_train};
+  const std::vector<MotionClip> track_clips = {read_clip_for_model(shake_a, cmu, kFps, t_pose),
+                                               read_clip_for_model(shake_b, cmu, kFps, t_pose),
+                                               a_train, b_train};
   BaumWelchReport track_report;
   MotionModel track_model = train_motion_model(track_clips, track_options, &track_report);
   save_motion_model(out / "track_model.duet", track_model);

@@ -33,7 +33,8 @@ struct EvalTrackArgs {
   double noise = 0.0;
   double blur = 0.0;
   long frames = 0;
-  long drop_first = 0;
+  std::optional<long> drop_first;  // at the model's rate; not given: an added rest pose is found
+  bool keep_rest_pose = false;
   int image_width = 320;
   std::string plot;
   bool json = false;
@@ -52,7 +53,10 @@ void validate(const EvalTrackArgs& a) {
         fmt::format("; --image-width must be a multiple of 4 in 4..4096, got {}", a.image_width);
   if (!a.camera.empty() && a.image_width != 320)
     problems += "; --image-width sets the default camera; give it or --camera, not both";
-  if (a.drop_first < 0) problems += fmt::format("; --drop-first must be ≥ 0, got {}", a.drop_first);
+  if (a.drop_first && *a.drop_first < 0)
+    problems += fmt::format("; --drop-first must be ≥ 0, got {}", *a.drop_first);
+  if (a.drop_first && a.keep_rest_pose)
+    problems += "; give --drop-first N or --keep-rest-pose, not both";
   if (!a.plot.empty() && fs::exists(a.plot) && !fs::is_directory(a.plot))
     problems += fmt::format("; --plot '{}' exists and is not a folder", a.plot);
   if (!problems.empty()) throw InvalidArgument("eval track" + problems);
@@ -87,13 +91,17 @@ void run(const EvalTrackArgs& a) {
   std::vector<TrackingEvaluation> results;
   nlohmann::json per_motion = nlohmann::json::array();
   for (const auto& path : a.motions) {
-    MotionClip clip = read_clip_for_model(path, a.read, model.fps);
-    if (a.drop_first > 0) {
-      if (a.drop_first >= clip.frames())
+    // --drop-first counts frames at the model's rate, dropped after resampling; without it an
+    // added rest pose at the source's frame 0 is found and dropped.
+    FirstFrameFlags source_first;
+    source_first.keep_rest_pose = a.keep_rest_pose;
+    if (a.drop_first) source_first.drop_first = 0;
+    MotionClip clip = read_clip_for_model(path, a.read, model.fps, source_first);
+    if (a.drop_first && *a.drop_first > 0) {
+      if (*a.drop_first >= clip.frames())
         throw InvalidArgument(
-            fmt::format("eval track: --drop-first {} leaves no frames of {}", a.drop_first, path));
-      // Dropped at the model's rate: the source frames were resampled first.
-      clip = slice_frames(clip, a.drop_first);
+            fmt::format("eval track: --drop-first {} leaves no frames of {}", *a.drop_first, path));
+      clip = slice_frames(clip, *a.drop_first);
     }
     MotionClip ordered;
     ordered.point_names = model.points;
@@ -183,9 +191,12 @@ void setup(CLI::App& root) {
   command->add_option("--noise", a->noise, "silhouette pixel flip probability (salt and pepper)");
   command->add_option("--blur", a->blur, "blur of the noisy silhouette, px");
   command->add_option("--frames", a->frames, "track at most this many frames of each motion");
-  command->add_option("--drop-first", a->drop_first,
-                      "drop this many frames (at the model's rate) first; the CMU BVH T-pose is "
-                      "frame 0 of the source");
+  command->add_option_function<long>(
+      "--drop-first", [a](const long& count) { a->drop_first = count; },
+      "drop exactly this many frames (at the model's rate) first (default: the source's frame 0 "
+      "only when it is an added rest pose, as in CMU BVH files)");
+  command->add_flag("--keep-rest-pose", a->keep_rest_pose,
+                    "keep frame 0 even when it looks like an added rest pose");
   command->add_option("--plot", a->plot, "folder for <stem>_error.csv and <stem>_error.png");
   command->add_flag("--json", a->json, "print the errors as JSON");
   add_motion_read_flags(command, a->read);

@@ -38,7 +38,7 @@ struct ReportArgs {
   std::string subtitle;
   double sigma = 1.0;
   double min_transition = 0.01;
-  long drop_first = 0;
+  FirstFrameFlags first;
   bool json = false;
   MotionReadFlags read;
 };
@@ -62,8 +62,7 @@ void validate(const ReportArgs& a) {
     problems.push_back(fmt::format("--sigma must be in (0, 5], got {}", a.sigma));
   if (!(a.min_transition >= 0.0 && a.min_transition < 1.0))
     problems.push_back(fmt::format("--min-transition must be in [0, 1), got {}", a.min_transition));
-  if (a.drop_first < 0)
-    problems.push_back(fmt::format("--drop-first must be ≥ 0, got {}", a.drop_first));
+  a.first.to_options(std::nullopt, problems);
   // Input files that are missing are listed now, with the options, rather than one at a time.
   const auto check_files = [&](const std::vector<std::string>& files, const char* option) {
     for (const auto& f : files)
@@ -194,7 +193,7 @@ ModelPictures pictures_of(const ReportArgs& a, const ModelPictureOptions& option
   const MotionModel model = load_motion_model(a.model);
   std::vector<MotionClip> clips;
   for (const std::string& path : a.inputs) {
-    MotionClip clip = read_clip_for_model(path, a.read, model.fps, a.drop_first);
+    MotionClip clip = read_clip_for_model(path, a.read, model.fps, a.first);
     clip.positions_mm = columns_for_points(clip, model.points, path);
     clip.point_names = model.points;
     clips.push_back(std::move(clip));
@@ -267,8 +266,7 @@ void setup(CLI::App& root) {
   command->add_option("--input", a->inputs,
                       "motion files whose frames are drawn in the model's PCA plane, coloured "
                       "by Viterbi state");
-  command->add_option("--drop-first", a->drop_first,
-                      "drop this many source frames of every --input (1 for the CMU T-pose)");
+  add_first_frame_flags(command, a->first, "every --input");
   command->add_option("--metrics", a->metrics,
                       "JSON files of headline metrics (e.g. the --json output of eval commands); "
                       "one section each, named by the file");

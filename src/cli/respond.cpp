@@ -29,7 +29,7 @@ struct RespondArgs {
   std::string out;
   std::string out_skeleton;  // BVH whose skeleton a .bvh --out is fitted onto
   bool stream = false;
-  int drop_first = 0;
+  FirstFrameFlags first;
   ResponseFlags response;
   MotionReadFlags read;
   bool json = false;
@@ -38,14 +38,14 @@ struct RespondArgs {
 // The input A in the model's point order at the model's rate; NaN and missing points are
 // errors here, not gaps to fill: a response to invented poses would hide the problem.
 MotionClip read_input(const RespondArgs& a, const DualHmm& model) {
-  MotionClip clip = read_motion_reporting(a.input, a.read).clip;
-  if (a.drop_first > 0) {
-    if (clip.frames() <= a.drop_first) {
-      throw InvalidArgument(fmt::format("{}: has {} frames, not more than --drop-first {}", a.input,
-                                        clip.frames(), a.drop_first));
-    }
-    clip = slice_frames(clip, a.drop_first);
-  }
+  std::vector<std::string> problems;
+  ClipPreparationOptions preparation = a.first.to_options(std::nullopt, problems);
+  throw_if_problems(problems);
+  preparation.fill_gaps = false;
+  PreparedClip prepared =
+      prepare_motion_clip(read_motion_reporting(a.input, a.read).clip, a.input, preparation);
+  warn_preparation(prepared);
+  MotionClip clip = std::move(prepared.clip);
   if (clip.frames() == 0) throw InvalidArgument(fmt::format("{}: has no frames", a.input));
   MotionClip in_order;
   in_order.point_names = model.parts().point_names_a;
@@ -206,7 +206,7 @@ void run_stream(const DualHmm& model, const ResponseOptions& options) {
 void run(const RespondArgs& a) {
   std::vector<std::string> problems;
   const ResponseOptions options = to_options(a.response, problems);
-  if (a.drop_first < 0) problems.push_back("--drop-first must be ≥ 0");
+  a.first.to_options(std::nullopt, problems);
   if (!a.stream && a.input.empty()) problems.push_back("--input is required (or --stream)");
   if (!a.stream && a.out.empty()) problems.push_back("--out is required (or --stream)");
   if (!a.stream && !a.out.empty())
@@ -241,10 +241,7 @@ void setup(CLI::App& root) {
   command->add_flag("--stream", args->stream,
                     "read A as pose-CSV lines on standard input, write B's lines to standard "
                     "output as each is decided");
-  command
-      ->add_option("--drop-first", args->drop_first,
-                   "drop this many frames from the start (CMU BVH: 1, its T-pose)")
-      ->capture_default_str();
+  add_first_frame_flags(command, args->first, "the input");
   add_response_flags(command, args->response, /*with_decoder=*/true);
   add_motion_read_flags(command, args->read);
   command->add_flag("--json", args->json, "print a JSON summary");

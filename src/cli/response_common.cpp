@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "duet/io/clip_ops.hpp"
+#include "duet/io/clip_preparation.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/hhi.hpp"
 #include "duet/io/pose_csv.hpp"
@@ -14,41 +15,38 @@ namespace duet::cli {
 void add_pair_read_flags(CLI::App* command, PairReadFlags& flags) {
   command->add_option("--fps", flags.fps, "resample every input to this rate")
       ->capture_default_str();
-  command
-      ->add_option("--drop-first", flags.drop_first,
-                   "drop this many frames from the start of every file (CMU BVH: 1, its T-pose)")
-      ->capture_default_str();
+  add_first_frame_flags(command, flags.first, "every file");
   add_motion_read_flags(command, flags.read);
 }
 
 void check_pair_read_flags(const PairReadFlags& flags, std::vector<std::string>& problems) {
-  if (!(flags.fps > 0.0)) problems.push_back(fmt::format("--fps must be > 0, got {}", flags.fps));
-  if (flags.drop_first < 0) {
-    problems.push_back(fmt::format("--drop-first must be ≥ 0, got {}", flags.drop_first));
-  }
+  flags.first.to_options(flags.fps, problems);
 }
 
+namespace {
+ClipPreparationOptions preparation_options(const PairReadFlags& flags) {
+  std::vector<std::string> problems;
+  const ClipPreparationOptions options = flags.first.to_options(flags.fps, problems);
+  throw_if_problems(problems);
+  return options;
+}
+}  // namespace
+
 MotionClip prepare_clip(MotionClip clip, const std::string& name, const PairReadFlags& flags) {
-  if (flags.drop_first > 0) {
-    if (clip.frames() <= flags.drop_first) {
-      throw InvalidArgument(fmt::format("{}: has {} frames, not more than --drop-first {}", name,
-                                        clip.frames(), flags.drop_first));
-    }
-    clip = slice_frames(clip, flags.drop_first);
-  }
-  const GapReport gaps = fill_gaps(clip);
-  if (gaps.filled_samples > 0) {
-    warn(fmt::format("{}: filled {} missing point-frames in {} gaps by interpolation", name,
-                     gaps.filled_samples, gaps.gaps.size()));
-  }
-  if (clip.fps == flags.fps) return clip;
-  return resample(clip, flags.fps);
+  PreparedClip prepared = prepare_motion_clip(std::move(clip), name, preparation_options(flags));
+  warn_preparation(prepared);
+  return std::move(prepared.clip);
 }
 
 TrainingPair prepare_pair(MotionClip a, MotionClip b, const std::string& name,
                           const PairReadFlags& flags) {
-  TrainingPair pair{prepare_clip(std::move(a), name + " (A)", flags),
-                    prepare_clip(std::move(b), name + " (B)", flags)};
+  std::vector<MotionClip> clips;
+  clips.push_back(std::move(a));
+  clips.push_back(std::move(b));
+  std::vector<PreparedClip> prepared = prepare_aligned_clips(
+      std::move(clips), {name + " (A)", name + " (B)"}, preparation_options(flags));
+  for (const PreparedClip& p : prepared) warn_preparation(p);
+  TrainingPair pair{std::move(prepared[0].clip), std::move(prepared[1].clip)};
   const Eigen::Index frames = std::min(pair.a.frames(), pair.b.frames());
   if (pair.a.frames() != pair.b.frames()) {
     warn(fmt::format("{}: A has {} frames and B {} at {} fps; both cut to {}", name,

@@ -16,20 +16,22 @@
 
 namespace duet::cli {
 
-/// `fps`: every clip is resampled to it. `drop_first`: frames dropped from the start of every
-/// file before anything else (the CMU BVH files need 1: their frame 0 is an added T-pose).
+/// `fps`: every clip is resampled to it. `first`: what is dropped from the start of every file
+/// before anything else (default: an added rest pose at frame 0, as the CMU BVH files have).
 struct PairReadFlags {
   MotionReadFlags read;
   double fps = 30.0;
-  int drop_first = 0;
+  FirstFrameFlags first;
 };
 void add_pair_read_flags(CLI::App* command, PairReadFlags& flags);
 /// Lists the problems of the flags (for the command's one InvalidArgument).
 void check_pair_read_flags(const PairReadFlags& flags, std::vector<std::string>& problems);
 
-/// Drops the first frames, fills gaps (with a warning naming `name`) and resamples to --fps.
+/// prepare_motion_clip with the flags (first frames, gaps filled, resampled to --fps); the
+/// warnings, naming `name`, printed.
 MotionClip prepare_clip(MotionClip clip, const std::string& name, const PairReadFlags& flags);
-/// Prepares both clips and cuts them to the shorter (with a warning when they differ).
+/// Prepares both clips as one aligned pair (prepare_aligned_clips: an added rest pose in either
+/// drops frame 0 of both) and cuts them to the shorter (with a warning when they differ).
 TrainingPair prepare_pair(MotionClip a, MotionClip b, const std::string& name,
                           const PairReadFlags& flags);
 /// Reads A_FILE and B_FILE (any supported format) as one pair.

@@ -19,12 +19,15 @@ namespace {
 struct ScoreArgs {
   std::string model;
   std::vector<std::string> inputs;
-  long drop_first = 0;
+  FirstFrameFlags first;
   bool json = false;
   MotionReadFlags read;
 };
 
 void run(const ScoreArgs& a) {
+  std::vector<std::string> problems;
+  a.first.to_options(std::nullopt, problems);
+  if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
   const MotionModel model = load_motion_model(a.model);
   const auto& names = model.points;
   const double fps = model.fps;
@@ -33,7 +36,7 @@ void run(const ScoreArgs& a) {
 
   nlohmann::json results = nlohmann::json::array();
   for (const std::string& path : a.inputs) {
-    MotionClip clip = read_clip_for_model(path, a.read, fps, a.drop_first);
+    MotionClip clip = read_clip_for_model(path, a.read, fps, a.first);
     clip.positions_mm = columns_for_points(clip, names, path);
     clip.point_names = names;
     const Eigen::MatrixXd reduced = space.project_frames(poses_in_frame(clip, model.frame));
@@ -70,8 +73,7 @@ void setup(CLI::App& root) {
   command->add_option("--model", args->model, "model file (duet train hmm)")->required();
   command->add_option("--input", args->inputs, "motion files to score")->required();
   command->add_flag("--json", args->json, "print per-frame values and paths as JSON");
-  command->add_option("--drop-first", args->drop_first,
-                      "drop this many source frames of every input (1 for the CMU BVH T-pose)");
+  add_first_frame_flags(command, args->first);
   add_motion_read_flags(command, args->read);
   command->callback([args] { run(*args); });
 }

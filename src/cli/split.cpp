@@ -26,7 +26,7 @@ struct SplitArgs {
   double threshold = -1.0;  // < 0: mean + 2 sd of the top-hat
   int min_distance = 1;
   int window = 10;
-  int drop_first = 0;
+  FirstFrameFlags first;
   bool json = false;
   std::string plot_dir;
   std::string out_dir;
@@ -35,7 +35,7 @@ struct SplitArgs {
 
 void run(const SplitArgs& a) {
   std::vector<std::string> problems;
-  if (a.drop_first < 0) problems.push_back("--drop-first must be ≥ 0");
+  a.first.to_options(std::nullopt, problems);
   if (a.window < 2) problems.push_back(fmt::format("--window must be ≥ 2, got {}", a.window));
   SplitOptions split;
   split.element = a.element;
@@ -52,7 +52,7 @@ void run(const SplitArgs& a) {
   PairReadFlags flags;
   flags.read = a.read;
   flags.fps = model.parts().fps;  // splits are frames of the input at the model's rate
-  flags.drop_first = a.drop_first;
+  flags.first = a.first;
   const TrainingPair pair = read_pair_files(a.pair[0], a.pair[1], flags);
   ResponseOptions response;
   response.decoder.window = a.window;
@@ -132,10 +132,7 @@ void setup(CLI::App& root) {
       ->capture_default_str();
   command->add_option("--window", args->window, "windowed Viterbi's window T")
       ->capture_default_str();
-  command
-      ->add_option("--drop-first", args->drop_first,
-                   "drop this many frames from the start of each file (CMU BVH: 1, its T-pose)")
-      ->capture_default_str();
+  add_first_frame_flags(command, args->first, "each file");
   command->add_flag("--json", args->json, "print splits, parts and curves as JSON");
   command->add_option("--plot", args->plot_dir, "write PNG plots of the curves here");
   command->add_option("--out-dir", args->out_dir, "write each part of A and B as pose CSV here");

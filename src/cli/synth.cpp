@@ -48,13 +48,6 @@ struct SynthArgs {
   MotionReadFlags read;
 };
 
-bool is_video_path(const fs::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext == ".mp4" || ext == ".avi" || ext == ".mkv" || ext == ".mov";
-}
-
 void validate(const SynthArgs& args) {
   std::string problems;
   std::array<double, 3> triple{};

@@ -59,13 +59,6 @@ struct TrackArgs {
   bool json = false;
 };
 
-bool is_video_path(const fs::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext == ".mp4" || ext == ".avi" || ext == ".mkv" || ext == ".mov";
-}
-
 void validate(const TrackArgs& a) {
   std::string problems;
   const int sources = !a.video.empty() + !a.frames.empty() + !a.silhouettes.empty();

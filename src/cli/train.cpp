@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 
 namespace duet::cli {
@@ -16,23 +15,20 @@ CLI::App* train_command(CLI::App& root) {
   return train;
 }
 
+PreparedClip read_prepared_clip(const std::filesystem::path& path, const MotionReadFlags& flags,
+                                double fps, const FirstFrameFlags& first) {
+  std::vector<std::string> problems;
+  const ClipPreparationOptions options = first.to_options(fps, problems);
+  if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
+  PreparedClip prepared =
+      prepare_motion_clip(read_motion_reporting(path, flags).clip, path.string(), options);
+  warn_preparation(prepared);
+  return prepared;
+}
+
 MotionClip read_clip_for_model(const std::filesystem::path& path, const MotionReadFlags& flags,
-                               double fps, long drop_first) {
-  LoadedMotion loaded = read_motion_reporting(path, flags);
-  if (drop_first > 0) {
-    if (drop_first >= loaded.clip.frames()) {
-      throw InvalidArgument(fmt::format("{}: --drop-first {} leaves no frames of {}", path.string(),
-                                        drop_first, loaded.clip.frames()));
-    }
-    loaded.clip = slice_frames(loaded.clip, drop_first);
-  }
-  const GapReport gaps = fill_gaps(loaded.clip);
-  if (gaps.filled_samples > 0) {
-    warn(fmt::format("{}: filled {} missing point-frames in {} gaps by interpolation",
-                     path.string(), gaps.filled_samples, gaps.gaps.size()));
-  }
-  if (loaded.clip.fps == fps) return loaded.clip;
-  return resample(loaded.clip, fps);
+                               double fps, const FirstFrameFlags& first) {
+  return read_prepared_clip(path, flags, fps, first).clip;
 }
 
 Eigen::MatrixXd columns_for_points(const MotionClip& clip, const std::vector<std::string>& names,

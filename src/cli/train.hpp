@@ -1,6 +1,7 @@
 // The `duet train` parent subcommand, shared by `train hmm` (issue #3), `train dual` and
 // `train combined`: each adds its own child to the one parent this returns. Also the input
-// path the model commands share (read, fill gaps, resample).
+// path the model commands share (read, then the library's clip preparation: first frames or an
+// added rest pose dropped, gaps filled, resampled).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -16,10 +17,14 @@ namespace duet::cli {
 /// The "train" subcommand of `root`, created on the first call (it requires one child).
 CLI::App* train_command(CLI::App& root);
 
-/// Reads a motion file with the flags, fills its gaps by interpolation (warning how many
-/// point-frames were filled, SPEC §2 "Missing data") and resamples it to `fps`.
+/// Reads a motion file with the flags and prepares it (prepare_motion_clip: `first` decides
+/// what is dropped from the start, gaps are filled, SPEC §2 "Missing data", and it is
+/// resampled to `fps`), printing the warnings on standard error.
+PreparedClip read_prepared_clip(const std::filesystem::path& path, const MotionReadFlags& flags,
+                                double fps, const FirstFrameFlags& first = {});
+/// The prepared clip alone.
 MotionClip read_clip_for_model(const std::filesystem::path& path, const MotionReadFlags& flags,
-                               double fps, long drop_first = 0);
+                               double fps, const FirstFrameFlags& first = {});
 
 /// The clip's columns in the order of `point_names` (3 per point). Throws InvalidArgument
 /// naming the file and the first point it lacks.

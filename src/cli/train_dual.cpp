@@ -79,7 +79,7 @@ void setup(CLI::App& root) {
   auto* command = train_command(root)->add_subcommand(
       "dual",
       "Fit the dual-input HMM of (A, B) pairs: the character B's response to A (SPEC §6). "
-      "CMU BVH files need --drop-first 1 (their frame 0 is an added T-pose)");
+      "The added T-pose at frame 0 of CMU BVH files is found and dropped");
   command->add_option("--pair", args->pairs, "A_FILE B_FILE: one time-aligned pair (repeatable)")
       ->required();
   add_pair_read_flags(command, args->read);

@@ -2,6 +2,7 @@
 // written as one model file of kind "hmm" (issue #3, SPEC §4).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "command.hpp"
@@ -29,14 +30,14 @@ struct TrainHmmArgs {
   int threads = 1;
   std::string out;
   std::string frame = "body";
-  long drop_first = 0;
+  FirstFrameFlags first;
   bool json = false;
   MotionReadFlags read;
 };
 
 void validate_args(const TrainHmmArgs& a) {
   std::vector<std::string> problems;
-  if (!(a.fps > 0.0)) problems.push_back(fmt::format("--fps must be > 0, got {}", a.fps));
+  a.first.to_options(a.fps, problems);  // --fps, --drop-first, --keep-rest-pose
   if (!(a.energy > 0.0 && a.energy <= 1.0)) {
     problems.push_back(fmt::format("--energy must be in (0, 1], got {}", a.energy));
   }
@@ -47,9 +48,6 @@ void validate_args(const TrainHmmArgs& a) {
   }
   if (!(a.tolerance >= 0.0))
     problems.push_back(fmt::format("--tol must be ≥ 0, got {}", a.tolerance));
-  if (a.drop_first < 0) {
-    problems.push_back(fmt::format("--drop-first must be ≥ 0, got {}", a.drop_first));
-  }
   if (a.threads < 0) problems.push_back(fmt::format("--threads must be ≥ 0, got {}", a.threads));
   if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
 }
@@ -58,8 +56,11 @@ void run(const TrainHmmArgs& a) {
   validate_args(a);
   std::vector<MotionClip> clips;
   Eigen::Index total_frames = 0;
+  std::vector<Eigen::Index> dropped;
   for (const std::string& path : a.inputs) {
-    MotionClip clip = read_clip_for_model(path, a.read, a.fps, a.drop_first);
+    PreparedClip prepared = read_prepared_clip(path, a.read, a.fps, a.first);
+    dropped.push_back(prepared.dropped_first);
+    MotionClip clip = std::move(prepared.clip);
     if (!clips.empty()) {
       // Every clip is laid out like the first, matching points by name.
       clip.positions_mm = columns_for_points(clip, clips.front().point_names, path);
@@ -85,14 +86,19 @@ void run(const TrainHmmArgs& a) {
   MotionModel model = train_motion_model(clips, options, &report);
   bar.finish();
 
-  model.training = {{"inputs", a.inputs},
-                    {"frames", total_frames},
-                    {"drop_first", a.drop_first},
-                    {"iterations", report.iterations},
-                    {"converged", report.converged},
-                    {"log_likelihood", report.log_likelihood},
-                    {"events", report.events},
-                    {"seed", a.seed}};
+  // The frames dropped from the start of each input, one number when it is the same for all
+  // (so a model whose added rest poses were found equals one trained with --drop-first 1).
+  const bool same_dropped =
+      std::all_of(dropped.begin(), dropped.end(), [&](Eigen::Index d) { return d == dropped[0]; });
+  model.training = {
+      {"inputs", a.inputs},
+      {"frames", total_frames},
+      {"drop_first", same_dropped ? nlohmann::json(dropped.front()) : nlohmann::json(dropped)},
+      {"iterations", report.iterations},
+      {"converged", report.converged},
+      {"log_likelihood", report.log_likelihood},
+      {"events", report.events},
+      {"seed", a.seed}};
   save_motion_model(a.out, model);
   for (const auto& event : report.events) warn(event);
 
@@ -151,8 +157,7 @@ void setup(CLI::App& root) {
                    "the tracker needs) or room")
       ->check(CLI::IsMember({"body", "room"}))
       ->capture_default_str();
-  command->add_option("--drop-first", args->drop_first,
-                      "drop this many source frames of every input (1 for the CMU BVH T-pose)");
+  add_first_frame_flags(command, args->first);
   command->add_flag("--json", args->json, "print a JSON summary");
   add_motion_read_flags(command, args->read);
   command->callback([args] { run(*args); });

@@ -76,6 +76,49 @@ TEST(TrainHmmCli, TrainsScoresAndShowsTheHandshakeModel) {
   EXPECT_EQ(shown["eigenspace"]["dims"], summary["dims"]);
 }
 
+// Every CMU BVH file starts with an added T-pose. Without --drop-first it is found and dropped
+// with a warning naming the file, so the model is the one --drop-first 1 trains, byte for
+// byte; --keep-rest-pose (or an explicit --drop-first 0) keeps it and trains another model.
+TEST(TrainHmmCli, AnAddedRestPoseIsDroppedAsDropFirstOneWould) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  TempDir dir;
+  std::string inputs;
+  for (const char* trial :
+       {"18_01", "19_01", "18_04", "19_04", "18_06", "19_06", "20_04", "21_04", "22_14", "23_14"}) {
+    inputs += " " + quoted(data_dir() / "cmu" / (std::string(trial) + ".bvh"));
+  }
+  const auto train = [&](const std::string& name, const std::string& flags, std::string* err) {
+    const auto log = dir / (name + ".log");
+    const int status =
+        run_command("(" + quoted(duet_binary()) + " train hmm --unit cmu --input" + inputs +
+                    " --states 6 --iterations 8 --seed 5 --out " + quoted(dir / (name + ".duet")) +
+                    " " + flags + " 2>" + quoted(log) + ")");
+    if (err != nullptr) *err = test::read_text(log);
+    return status;
+  };
+  std::string warnings;
+  ASSERT_EQ(train("found", "", &warnings), 0) << warnings;
+  ASSERT_EQ(train("dropped", "--drop-first 1", nullptr), 0);
+  ASSERT_EQ(train("kept", "--keep-rest-pose", nullptr), 0);
+  ASSERT_EQ(train("zero", "--drop-first 0", nullptr), 0);
+  const std::string found = test::read_text(dir / "found.duet");
+  EXPECT_EQ(found, test::read_text(dir / "dropped.duet"));
+  EXPECT_NE(found, test::read_text(dir / "kept.duet"));
+  EXPECT_EQ(test::read_text(dir / "kept.duet"), test::read_text(dir / "zero.duet"));
+  for (const char* trial : {"18_01.bvh", "23_14.bvh"}) {
+    EXPECT_NE(warnings.find(std::string(trial) + ": frame 0 is an added rest pose"),
+              std::string::npos)
+        << warnings;
+  }
+  EXPECT_NE(warnings.find("--keep-rest-pose"), std::string::npos) << warnings;
+
+  std::string output;
+  EXPECT_EQ(train("both", "--drop-first 1 --keep-rest-pose", &output), 2) << output;
+  EXPECT_NE(output.find("not both"), std::string::npos) << output;
+  EXPECT_EQ(train("negative", "--drop-first -1", &output), 2) << output;
+  EXPECT_NE(output.find("--drop-first must be ≥ 0"), std::string::npos) << output;
+}
+
 TEST(TrainHmmCli, BadInputFailsAndLeavesNoModel) {
   TempDir dir;
   test::write_text(dir / "bad.bvh", "HIERARCHY\nROOT\n");
