@@ -133,6 +133,84 @@ TEST(FoundationCli, DataFetchFromLocalFolderVerifiesChecksums) {
   EXPECT_FALSE(fs::exists(dir / "data/cmu/19_01.bvh"));
 }
 
+// Without a network: a host that cannot be reached is named as such, and the command leaves
+// no folder behind (neither DIR nor DIR/cmu existed before).
+TEST(FoundationCli, DataFetchSaysWhenTheHostCannotBeReachedAndLeavesNoFolder) {
+  TempDir dir;
+  for (const std::string source : {"http://127.0.0.1:9", "http://duet-no-such-host.invalid"}) {
+    SCOPED_TRACE(source);
+    std::string output;
+    EXPECT_NE(run_command(duet_command("data fetch --from " + source + " --out '" +
+                                       (dir / "data").string() + "' 18_01 2>&1"),
+                          &output),
+              0);
+    const std::string host = source.substr(7);
+    EXPECT_THAT(output, HasSubstr("cannot reach " + host)) << output;
+    EXPECT_FALSE(fs::exists(dir / "data")) << output;
+  }
+  // An existing DIR stays, without an empty cmu/ in it.
+  fs::create_directories(dir / "kept");
+  std::string output;
+  EXPECT_NE(run_command(duet_command("data fetch --from http://127.0.0.1:9 --out '" +
+                                     (dir / "kept").string() + "' bandai 2>&1"),
+                        &output),
+            0);
+  EXPECT_THAT(output, HasSubstr("cannot reach 127.0.0.1:9")) << output;
+  EXPECT_TRUE(fs::is_directory(dir / "kept"));
+  EXPECT_TRUE(fs::is_empty(dir / "kept"));
+}
+
+// A folder laid out like DUET_DATA as the source: a set takes what the folder has (warning
+// about the rest); a CRLF copy of a file shipped with LF ends is installed as shipped; a trial
+// duet has no checksum for is checked against the source's SHA256SUMS.
+TEST(FoundationCli, DataFetchFromALocalLayout) {
+  DUET_REQUIRE_DATA("cmu/22_14.bvh");
+  DUET_REQUIRE_DATA("bandai/dataset-2/cfg/style_label.txt");
+  TempDir dir;
+  const auto source = dir / "source";
+  fs::create_directories(source / "cmu");
+  fs::create_directories(source / "bandai/dataset-2/cfg");
+  std::string crlf;
+  for (char c : read_text(data_dir() / "cmu/22_14.bvh")) {
+    if (c == '\n') crlf += '\r';
+    crlf += c;
+  }
+  write_text(source / "cmu/22_14.bvh", crlf);
+  fs::copy_file(data_dir() / "bandai/dataset-2/cfg/style_label.txt",
+                source / "bandai/dataset-2/cfg/style_label.txt");
+
+  std::string output;
+  const auto out = dir / "data";
+  // Standard output only: each missing file is a warning on standard error.
+  ASSERT_EQ(run_command("(" +
+                            duet_command("data fetch --json --from '" + source.string() +
+                                         "' --out '" + out.string() + "' all") +
+                            " 2>/dev/null)",
+                        &output),
+            0)
+      << output;
+  const auto j = nlohmann::json::parse(output);
+  ASSERT_EQ(j["files"].size(), 2u) << output;
+  // 106 CMU trials of subjects 18-23 and 706 Bandai files (LICENSE and README at the top, a
+  // README and 2 label files in each data set, 349 takes with their JSON) less the two present.
+  EXPECT_EQ(j["missing"].size(), 106u + 706u - 2u);
+  EXPECT_EQ(read_text(out / "cmu/22_14.bvh"), read_text(data_dir() / "cmu/22_14.bvh"));
+  EXPECT_EQ(j["files"][0]["verified_by"], "duet (line ends made LF)") << output;
+  EXPECT_EQ(j["files"][1]["verified_by"], "duet") << output;
+  EXPECT_THAT(read_text(out / "bandai/SHA256SUMS"), HasSubstr("  dataset-2/cfg/style_label.txt"));
+  EXPECT_FALSE(fs::exists(out / "bandai/dataset-1")) << "an empty folder was left";
+
+  // A trial duet has no checksum for: the source's SHA256SUMS decides.
+  write_text(source / "cmu/18_02.bvh", "not really a trial\n");
+  write_text(source / "SHA256SUMS", std::string(64, '0') + "  ./cmu/18_02.bvh\n");
+  EXPECT_NE(run_command(duet_command("data fetch --from '" + source.string() + "' --out '" +
+                                     out.string() + "' 18_02 2>&1"),
+                        &output),
+            0);
+  EXPECT_THAT(output, HasSubstr("the source's SHA256SUMS says")) << output;
+  EXPECT_FALSE(fs::exists(out / "cmu/18_02.bvh"));
+}
+
 TEST(FoundationCli, DataFetchRejectsBadTrialNames) {
   std::string output;
   EXPECT_EQ(run_command(duet_command("data fetch --from /nonexistent nonsense"), &output), 2);
