@@ -84,8 +84,8 @@ void setup(CLI::App& root) {
       "dual",
       "Fit the response model of (A, B) pairs: the character B's answer to A. Without "
       "configuration flags it chooses frame, states, synthesis, neighbours and lag by inner "
-      "validation on the training pairs and records the choice in the model. CMU BVH files "
-      "need --drop-first 1 (their frame 0 is an added T-pose)");
+      "validation on the training pairs and records the choice in the model. The added T-pose "
+      "at frame 0 of CMU BVH files is found and dropped");
   command->add_option("--pair", args->pairs, "A_FILE B_FILE: one time-aligned pair (repeatable)")
       ->required();
   add_pair_read_flags(command, args->read);
