@@ -56,7 +56,7 @@ duet_add_stage(decode DEPENDS model io)
 duet_add_stage(vision DEPENDS io OPENCV)
 duet_add_stage(render DEPENDS vision io OPENCV)
 duet_add_stage(track DEPENDS render vision decode model io OPENCV)
-duet_add_stage(segment DEPENDS track decode model io)
+duet_add_stage(segment DEPENDS decode model io)
 
 add_library(duet_all INTERFACE)
 target_link_libraries(duet_all INTERFACE ${DUET_STAGE_TARGETS})
