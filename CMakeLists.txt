@@ -12,6 +12,9 @@ option(DUET_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${DUET_TOP_LE
 option(DUET_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(DUET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DUET_WERROR "Treat warnings as errors" ON)
+# The Python module (python/): skipped, with a message, where no interpreter with pybind11 and
+# numpy is found.
+option(DUET_BUILD_PYTHON "Build the Python module" ON)
 # Off by default: with AVX enabled, GCC 12 reports false -Warray-bounds/-Wmaybe-uninitialized
 # inside Eigen's vectorised loads, which -Werror turns into failures.
 option(DUET_NATIVE "Optimise for AVX2/FMA CPUs (-march=x86-64-v3)" OFF)
@@ -83,6 +86,9 @@ if(DUET_BUILD_TESTS)
   include(GoogleTest)
   add_subdirectory(tests)
   target_link_libraries(cli_plot_test PRIVATE duet_cli_plot)  # not part of duet_all
+endif()
+if(DUET_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(DUET_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libplplot-dev plplot-driver-cairo ffmpeg libssl-dev curl
   chromium
+  python3-dev python3-numpy pybind11-dev python3-pybind11 python3-pytest python3-matplotlib
 )
 missing=()
 # Node.js and npm bundle the web front end at build time; a machine that already has them (from

@@ -1,0 +1,459 @@
+// duet.DualModel (the character's response model of `duet train dual`), its batch and streaming
+// responses, and evaluate_response (the numbers of `duet eval respond --json`).
+#include "duet/decode/response.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "duet/decode/evaluation.hpp"
+#include "duet/io/clip_ops.hpp"
+#include "duet/io/error.hpp"
+#include "models.hpp"
+
+namespace duet::python {
+namespace {
+
+std::string path_string(const py::object& path) {
+  return py::module_::import("os").attr("fspath")(path).cast<std::string>();
+}
+
+void warn(const std::string& message) {
+  py::module_::import("warnings")
+      .attr("warn")(message, py::module_::import("duet._duet").attr("DuetWarning"), 1);
+}
+
+// The keywords of a response, mapped onto the library's options (defaults as `duet respond`).
+ResponseOptions response_options(const std::string& decoder, int window,
+                                 const std::string& window_start, std::optional<int> latency_cap,
+                                 const std::string& trellis, double trellis_weight,
+                                 py::object smooth, bool causal_smooth) {
+  ResponseOptions options;
+  options.decoder.kind = parse_decoder_kind(decoder);
+  options.decoder.window = window;
+  if (window_start == "prior") {
+    options.decoder.window_start = WindowStart::ModelPrior;
+  } else if (window_start == "middle") {
+    options.decoder.window_start = WindowStart::Middle;
+  } else {
+    throw py::value_error(fmt::format("window_start: 'prior' or 'middle', got '{}'", window_start));
+  }
+  if (latency_cap) options.decoder.latency_cap = *latency_cap;
+  options.trellis.rule = parse_trellis_rule(trellis);
+  options.trellis.smoothness_weight = trellis_weight;
+  if (smooth.is_none()) {
+    options.smoothing.weights = {1.0};
+  } else {
+    options.smoothing.weights = smooth.cast<std::vector<double>>();
+  }
+  options.smoothing.causal = causal_smooth;
+  validate(options);
+  return options;
+}
+
+// A's clip for a response, as `duet respond` prepares its input: the model's A points in order,
+// no NaN, resampled to the model's rate (with a warning).
+MotionClip response_input(const DualHmm& model, py::handle a_arg) {
+  const auto& parts = model.parts();
+  MotionClip a = with_points(clip_argument(a_arg, "a", &parts.point_names_a, parts.fps),
+                             parts.point_names_a, "a");
+  if (a.frames() == 0) throw py::value_error("a: has no frames");
+  require_finite(a, "a");
+  if (std::abs(a.fps - parts.fps) > 1e-6 * parts.fps) {
+    warn(fmt::format("a: {} fps resampled to the model's {} fps", a.fps, parts.fps));
+    a = resample(a, parts.fps);
+  }
+  a.fps = parts.fps;
+  return a;
+}
+
+py::array_t<double> frame_pose(const GeneratedFrame& f) {
+  const Eigen::Index points = f.pose_mm.size() / 3;
+  py::array_t<double> out({points, Eigen::Index{3}});
+  auto o = out.mutable_unchecked<2>();
+  for (Eigen::Index p = 0; p < points; ++p)
+    for (Eigen::Index c = 0; c < 3; ++c) o(p, c) = f.pose_mm(3 * p + c);
+  return out;
+}
+
+struct PyStream {
+  py::object owner;  // the DualModel, kept alive while the stream lives
+  std::unique_ptr<ResponseStream> stream;
+  Eigen::Index points_a = 0;
+};
+
+py::object parse_json(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+nlohmann::json curve_json(const ErrorCurve& curve) {
+  const auto& e = curve.per_frame_error_mm;
+  return {{"mean_error_mm", curve.mean_error_mm},
+          {"per_frame_error_mm", std::vector<double>(e.data(), e.data() + e.size())}};
+}
+
+py::object evaluate_response(py::handle train, py::handle test, int states,
+                             const std::string& frame, const std::string& covariance, double energy,
+                             std::optional<int> dims, bool separate_eigenspaces, int heading_frames,
+                             double transition_floor, int iterations, double tolerance,
+                             std::uint64_t seed, int window, const std::string& window_start,
+                             const std::string& trellis, double trellis_weight, py::object smooth,
+                             bool causal_smooth, int cap, py::object progress) {
+  if (cap < 0) throw py::value_error(fmt::format("cap: must be ≥ 0, got {}", cap));
+  const ResponseOptions base =
+      response_options("online", window, window_start, std::nullopt, trellis, trellis_weight,
+                       std::move(smooth), causal_smooth);
+  std::vector<NamedPair> tests;
+  for (auto& p : pairs_argument(test, "test")) {
+    // A pair read by read_hhi keeps its recording's name, as duet eval respond reports it.
+    tests.push_back({p.name, {std::move(p.a), std::move(p.b)}});
+  }
+  {
+    std::size_t i = 0;
+    for (py::handle item : py::iter(test)) {
+      if (py::isinstance<py::dict>(item) && item.cast<py::dict>().contains("name"))
+        tests[i].name = item.cast<py::dict>()["name"].cast<std::string>();
+      ++i;
+    }
+  }
+  const PyDualModel* model = nullptr;
+  PyDualModel trained;
+  std::optional<std::size_t> training_pairs_count;
+  if (py::isinstance<PyDualModel>(train)) {
+    model = &train.cast<const PyDualModel&>();
+  } else {
+    const std::vector<TrainingPair> pairs = training_pairs(train, "train");
+    training_pairs_count = pairs.size();
+    trained = train_dual(pairs, dual_options(states, frame, covariance, energy, dims,
+                                             separate_eigenspaces, heading_frames, transition_floor,
+                                             iterations, tolerance, seed, std::move(progress)));
+    model = &trained;
+  }
+  const std::vector<DecoderSetting> settings = evaluation_settings(base, cap);
+  std::vector<PairEvaluation> results;
+  {
+    py::gil_scoped_release release;
+    for (const NamedPair& t : tests) results.push_back(evaluate_pair(model->model, t, settings));
+  }
+
+  // The document of `duet eval respond --json` (its "selection" is null: no --select here).
+  std::vector<std::string> names;
+  for (const auto& s : settings) names.push_back(s.name);
+  names.insert(names.end(), {"mean_pose", "nearest_neighbour"});
+  bool all_paths_equal = true;
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& r : results) {
+    nlohmann::json decoders = nlohmann::json::object();
+    for (const auto& d : r.decoders) {
+      nlohmann::json entry = curve_json(d.error);
+      std::vector<Eigen::Index> lat = d.latency_frames;
+      std::sort(lat.begin(), lat.end());
+      entry["latency_frames"] = {{"median", lat.empty() ? 0 : lat[lat.size() / 2]},
+                                 {"max", lat.empty() ? 0 : lat.back()}};
+      decoders[d.name] = entry;
+    }
+    all_paths_equal = all_paths_equal && r.online_path_equals_offline;
+    pairs.push_back({{"name", r.name},
+                     {"frames", r.frames},
+                     {"decoders", decoders},
+                     {"baselines",
+                      {{"mean_pose", curve_json(r.mean_pose_baseline)},
+                       {"nearest_neighbour", curve_json(r.nearest_neighbour_baseline)}}},
+                     {"online_path_equals_offline", r.online_path_equals_offline}});
+  }
+  nlohmann::json summary = nlohmann::json::object();
+  for (const auto& n : names) summary[n] = pooled_mean_error_mm(results, n);
+  nlohmann::json model_json = {
+      {"states", model->model.states()}, {"dims_a", model->model.dims_a()},
+      {"dims_b", model->model.dims_b()}, {"frame", to_string(model->model.parts().frame)},
+      {"training_pairs", nullptr},       {"iterations", nullptr}};
+  if (training_pairs_count) model_json["training_pairs"] = *training_pairs_count;
+  if (model->trained) model_json["iterations"] = model->report.baum_welch.iterations;
+  const nlohmann::json out = {{"model", model_json},
+                              {"response",
+                               {{"trellis", to_string(base.trellis.rule)},
+                                {"trellis_weight", base.trellis.smoothness_weight},
+                                {"window", base.decoder.window},
+                                {"smooth", base.smoothing.weights}}},
+                              {"test_pairs", pairs},
+                              {"selection", nullptr},
+                              {"mean_error_mm", summary},
+                              {"online_path_equals_offline", all_paths_equal}};
+  return parse_json(out);
+}
+
+#define DUET_RESPONSE_ARGS                                                                         \
+  py::arg("decoder") = "online", py::arg("window") = 10, py::arg("window_start") = "prior",        \
+  py::arg("latency_cap") = py::none(), py::arg("trellis") = "dp", py::arg("trellis_weight") = 1.0, \
+  py::arg("smooth") = std::vector<double>{1.0, 2.0, 3.0, 2.0, 1.0},                                \
+  py::arg("causal_smooth") = false
+
+constexpr const char* kResponseOptionsDoc = R"doc(
+Options (defaults as duet respond):
+decoder: "online" (exact Viterbi states as soon as every surviving path agrees), "windowed"
+    (a window of `window` frames: latency window - 2 frames) or "standard" (the whole input first).
+window: the windowed decoder's T (>= 2). window_start: "prior" (frame 0 from the model's pi) or
+    "middle" (state (n+1)/2, the thesis). latency_cap: online only: decide a frame at most this
+    many frames late (None: never forced).
+trellis: "dp" (shortest path over training frames) or "thesis"; trellis_weight: dp's smoothness
+    weight w >= 0. smooth: moving-average weights (None: no smoothing); causal_smooth: past
+    frames only (no look-ahead).)doc";
+
+}  // namespace
+
+void bind_response(py::module_& m) {
+  py::class_<GeneratedFrame>(m, "GeneratedFrame", "One generated frame of B from a stream.")
+      .def_readonly("frame", &GeneratedFrame::frame, "Index of the input frame it answers.")
+      .def_property_readonly("pose", &frame_pose,
+                             "(points_b, 3) float64: B's pose in mm, in the input's room frame.")
+      .def_readonly("state", &GeneratedFrame::state, "The decoded state.")
+      .def_readonly("training_frame", &GeneratedFrame::training_frame,
+                    "The training frame the trellis chose (row of the model's training frames).")
+      .def_readonly("latency_frames", &GeneratedFrame::latency_frames,
+                    "Input frames after `frame` that had arrived when it came out.")
+      .def("__repr__", [](const GeneratedFrame& f) {
+        return fmt::format("<duet.GeneratedFrame {} state {} latency {}>", f.frame, f.state,
+                           f.latency_frames);
+      });
+
+  py::class_<PyStream>(m, "ResponseStream", R"doc(
+A's poses in one at a time, B's out as soon as the decoder has decided them (DualModel.stream()).
+Frames come out once each, in order; finish() gives the rest. Pushing every frame of a clip and
+then finishing gives exactly DualModel.respond's poses.)doc")
+      .def(
+          "push",
+          [](PyStream& s, py::handle frame) {
+            const py::array given = py::module_::import("numpy").attr("asarray")(frame);
+            const auto array = float_array(given, "frame", given.ndim() == 1 ? 1 : 2);
+            Eigen::VectorXd pose(3 * s.points_a);
+            if (array.ndim() == 1) {
+              if (array.shape(0) != 3 * s.points_a)
+                throw py::value_error(fmt::format(
+                    "frame: expected shape ({}, 3) or ({},) (mm, the model's A points), got ({},)",
+                    s.points_a, 3 * s.points_a, array.shape(0)));
+              for (Eigen::Index i = 0; i < pose.size(); ++i) pose(i) = array.at(i);
+            } else {
+              if (array.shape(0) != s.points_a || array.shape(1) != 3)
+                throw py::value_error(fmt::format(
+                    "frame: expected shape ({}, 3) (mm, the model's A points), got ({}, {})",
+                    s.points_a, array.shape(0), array.shape(1)));
+              for (Eigen::Index p = 0; p < s.points_a; ++p)
+                for (Eigen::Index c = 0; c < 3; ++c) pose(3 * p + c) = array.at(p, c);
+            }
+            if (!pose.allFinite())
+              throw py::value_error(fmt::format("frame: frame {} has a NaN or infinite coordinate",
+                                                s.stream->frames_pushed()));
+            py::gil_scoped_release release;
+            return s.stream->push(pose);
+          },
+          py::arg("frame"),
+          "Pushes one A pose ((points_a, 3) or (3 * points_a,) float, mm, room frame, the model's "
+          "A points in order, at the model's fps); returns the list of duet.GeneratedFrame now "
+          "decided (possibly empty).")
+      .def(
+          "finish",
+          [](PyStream& s) {
+            py::gil_scoped_release release;
+            return s.stream->finish();
+          },
+          "Ends the input; returns the frames still undecided.")
+      .def_property_readonly("frames_pushed",
+                             [](const PyStream& s) { return s.stream->frames_pushed(); });
+
+  py::class_<PyDualModel>(m, "DualModel", R"doc(
+The character's response model (duet train dual): a dual-input HMM of time-aligned pairs (A, B)
+that, given A's poses, generates B's. A and B share the states, pi and the transitions; each has
+its own Gaussians in its PCA coefficients. Poses are in mm; the model works in the room frame or
+in A's body frame ("relative") and maps its outputs back to the room.)doc")
+      .def_static(
+          "fit",
+          [](py::handle pairs, int states, const std::string& frame, const std::string& covariance,
+             double energy, std::optional<int> dims, bool separate_eigenspaces, int heading_frames,
+             double transition_floor, int iterations, double tolerance, std::uint64_t seed,
+             py::object progress) {
+            const DualHmmOptions options = dual_options(
+                states, frame, covariance, energy, dims, separate_eigenspaces, heading_frames,
+                transition_floor, iterations, tolerance, seed, std::move(progress));
+            PyDualModel out = train_dual(training_pairs(pairs, "pairs"), options);
+            for (const auto& e : out.report.baum_welch.events) warn(e);
+            for (const auto& w : out.report.warnings) warn(w);
+            return out;
+          },
+          py::arg("pairs"), py::arg("states"), py::kw_only(), py::arg("frame") = "room",
+          py::arg("covariance") = "full", py::arg("energy") = 0.90, py::arg("dims") = py::none(),
+          py::arg("separate_eigenspaces") = false, py::arg("heading_frames") = 1,
+          py::arg("transition_floor") = 0.0, py::arg("iterations") = 50, py::arg("tol") = 1e-5,
+          py::arg("seed") = 1, py::arg("progress") = py::none(),
+          R"doc(Fits the dual model on pairs, as duet train dual does with the same options.
+
+pairs: list of (a, b) tuples of duet.Clip (or read_hhi's dicts): time-aligned, the same frame
+    count and fps within a pair, the same point names for every A and for every B, no NaN.
+states: hidden states N. frame: "room" or "relative" (B in A's body frame at each frame;
+    heading_frames: A's heading averaged over this many frames, causal).
+covariance: "full" or "diag". energy / dims: PCA dimensions kept (dims wins when set).
+separate_eigenspaces: one eigenspace for A and one for B instead of one pooled.
+transition_floor: least transition probability after each EM step. iterations, tol, seed:
+    Baum-Welch's cap, stop (nats per frame) and seed.
+progress: None or progress(iteration, max_iterations, log_likelihood).
+The GIL is released while fitting; Ctrl-C raises KeyboardInterrupt after the current iteration.)doc")
+      .def_static(
+          "load",
+          [](const py::object& path) {
+            const std::string p = path_string(path);
+            PyDualModel out;
+            py::gil_scoped_release release;
+            out.model = DualHmm::load(p);
+            return out;
+          },
+          py::arg("path"), "Reads a model file of kind dual (duet train dual).")
+      .def(
+          "save",
+          [](const PyDualModel& self, const py::object& path) {
+            const std::string p = path_string(path);
+            py::gil_scoped_release release;
+            self.model.save(p);
+          },
+          py::arg("path"), "Writes the model file duet train dual writes (atomically).")
+      .def(
+          "respond",
+          [](const PyDualModel& self, py::handle a, const std::string& decoder, int window,
+             const std::string& window_start, std::optional<int> latency_cap,
+             const std::string& trellis, double trellis_weight, py::object smooth,
+             bool causal_smooth, bool return_details) -> py::object {
+            const ResponseOptions options =
+                response_options(decoder, window, window_start, latency_cap, trellis,
+                                 trellis_weight, std::move(smooth), causal_smooth);
+            const MotionClip input = response_input(self.model, a);
+            ResponseResult result;
+            {
+              py::gil_scoped_release release;
+              result = respond(self.model, input, options);
+            }
+            py::object clip = py::cast(Clip{std::move(result.b), ""});
+            if (!return_details) return clip;
+            py::dict details;
+            details["states"] = py::array_t<int>(static_cast<py::ssize_t>(result.states.size()),
+                                                 result.states.data());
+            details["training_frames"] =
+                py::array_t<Eigen::Index>(static_cast<py::ssize_t>(result.training_frames.size()),
+                                          result.training_frames.data());
+            details["latency_frames"] =
+                py::array_t<Eigen::Index>(static_cast<py::ssize_t>(result.latency_frames.size()),
+                                          result.latency_frames.data());
+            return py::make_tuple(clip, details);
+          },
+          py::arg("a"), py::kw_only(), DUET_RESPONSE_ARGS, py::arg("return_details") = false,
+          (std::string(R"doc(B's response to the whole of A, as duet respond writes it.
+
+a: person A: a duet.Clip with the model's A points (any order, matched by name; resampled to
+    the model's fps), or a (frames, points_a, 3) float array in mm of the model's A points in
+    order at the model's fps. Room frame; no NaN.
+Returns a duet.Clip of B: (frames, points_b, 3) mm, in A's room frame, the model's B point
+names, the model's fps. return_details=True returns (clip, {"states", "training_frames",
+"latency_frames"}) with one int per frame.)doc") +
+           kResponseOptionsDoc)
+              .c_str())
+      .def(
+          "stream",
+          [](py::object self, const std::string& decoder, int window,
+             const std::string& window_start, std::optional<int> latency_cap,
+             const std::string& trellis, double trellis_weight, py::object smooth,
+             bool causal_smooth) {
+            const PyDualModel& model = self.cast<const PyDualModel&>();
+            const ResponseOptions options =
+                response_options(decoder, window, window_start, latency_cap, trellis,
+                                 trellis_weight, std::move(smooth), causal_smooth);
+            PyStream s;
+            s.owner = self;
+            s.stream = std::make_unique<ResponseStream>(model.model, options);
+            s.points_a = static_cast<Eigen::Index>(model.model.parts().point_names_a.size());
+            return s;
+          },
+          py::kw_only(), DUET_RESPONSE_ARGS,
+          (std::string("A streaming response: push(frame) one A pose at a time.\n") +
+           kResponseOptionsDoc)
+              .c_str())
+      .def_property_readonly(
+          "states", [](const PyDualModel& s) { return s.model.states(); }, "Hidden states N.")
+      .def_property_readonly(
+          "dims_a", [](const PyDualModel& s) { return s.model.dims_a(); }, "A's PCA dimensions.")
+      .def_property_readonly(
+          "dims_b", [](const PyDualModel& s) { return s.model.dims_b(); }, "B's PCA dimensions.")
+      .def_property_readonly(
+          "frame", [](const PyDualModel& s) { return to_string(s.model.parts().frame); },
+          "\"room\" or \"relative\".")
+      .def_property_readonly(
+          "fps", [](const PyDualModel& s) { return s.model.parts().fps; },
+          "Frame rate of the training pairs.")
+      .def_property_readonly(
+          "point_names_a", [](const PyDualModel& s) { return s.model.parts().point_names_a; },
+          "A's points, in the order respond() and push() expect.")
+      .def_property_readonly(
+          "point_names_b", [](const PyDualModel& s) { return s.model.parts().point_names_b; },
+          "B's points, in the order of generated poses.")
+      .def_property_readonly(
+          "initial",
+          [](py::object self) {
+            return vector_view(self.cast<PyDualModel&>().model.parts().initial, self);
+          },
+          "pi: (states,) initial state probabilities.")
+      .def_property_readonly(
+          "transition",
+          [](py::object self) {
+            return matrix_view(self.cast<PyDualModel&>().model.parts().transition, self);
+          },
+          "A: (states, states), transition[i, j] = P(j at t+1 | i at t).")
+      .def_property_readonly(
+          "mean_b_pose",
+          [](py::object self) {
+            return vector_view(self.cast<PyDualModel&>().model.parts().mean_b_pose, self);
+          },
+          "(3 * points_b,) B's mean training pose, mm, model frame.")
+      .def_property_readonly(
+          "training_b",
+          [](py::object self) {
+            return matrix_view(self.cast<PyDualModel&>().model.parts().b_frames, self);
+          },
+          "(training frames, 3 * points_b): B's training poses, mm, model frame.")
+      .def_property_readonly(
+          "report",
+          [](const PyDualModel& s) {
+            py::dict d;
+            d["log_likelihood"] = s.model.parts().initial.size() > 0 && s.trained
+                                      ? py::cast(s.report.baum_welch.log_likelihood)
+                                      : py::cast(std::vector<double>{});
+            d["iterations"] = s.report.baum_welch.iterations;
+            d["converged"] = s.report.baum_welch.converged;
+            d["events"] = s.report.baum_welch.events;
+            d["warnings"] = s.report.warnings;
+            return d;
+          },
+          "What the fit did (empty for a loaded model).")
+      .def("__repr__", [](const PyDualModel& s) {
+        return fmt::format("<duet.DualModel {} states, {}+{} PCA dims, {} frame>", s.model.states(),
+                           s.model.dims_a(), s.model.dims_b(), to_string(s.model.parts().frame));
+      });
+
+  m.def("evaluate_response", &evaluate_response, py::arg("train"), py::arg("test"), py::kw_only(),
+        py::arg("states") = 12, py::arg("frame") = "room", py::arg("covariance") = "full",
+        py::arg("energy") = 0.90, py::arg("dims") = py::none(),
+        py::arg("separate_eigenspaces") = false, py::arg("heading_frames") = 1,
+        py::arg("transition_floor") = 0.0, py::arg("iterations") = 50, py::arg("tol") = 1e-5,
+        py::arg("seed") = 1, py::arg("window") = 10, py::arg("window_start") = "prior",
+        py::arg("trellis") = "dp", py::arg("trellis_weight") = 1.0,
+        py::arg("smooth") = std::vector<double>{1.0, 2.0, 3.0, 2.0, 1.0},
+        py::arg("causal_smooth") = false, py::arg("cap") = 2, py::arg("progress") = py::none(),
+        R"doc(Held-out accuracy of the response: the numbers of duet eval respond --json, as a dict.
+
+train: a fitted duet.DualModel, or training pairs (as DualModel.fit's) to fit one on with the
+    training keywords (states ... seed, defaults as duet eval respond).
+test: held-out pairs (a, b): B is generated from A with every decoder (standard, windowed,
+    online, online capped at `cap` frames) and compared with the true B.
+Returns {"model", "response", "test_pairs", "selection" (None), "mean_error_mm",
+"online_path_equals_offline"}: errors in mm (mean over B's points of the Euclidean distance),
+per test pair per decoder with per-frame curves, beside the mean-pose and nearest-neighbour
+baselines. A model passed in has "training_pairs" and "iterations" None.)doc");
+}
+
+}  // namespace duet::python
