@@ -134,7 +134,11 @@ py::object evaluate_response(py::handle train, py::handle test, int states,
   std::vector<PairEvaluation> results;
   {
     py::gil_scoped_release release;
-    for (const NamedPair& t : tests) results.push_back(evaluate_pair(model->model, t, settings));
+    for (const NamedPair& t : tests) {
+      results.push_back(evaluate_pair(model->model, t, settings));
+      py::gil_scoped_acquire gil;  // Ctrl-C between test pairs
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    }
   }
 
   // The document of `duet eval respond --json` (its "selection" is null: no --select here).
