@@ -197,7 +197,7 @@ std::string path_string(const py::object& path) {
   return py::module_::import("os").attr("fspath")(path).cast<std::string>();
 }
 
-Clip make_clip(py::handle positions, std::optional<std::vector<std::string>> point_names,
+Clip make_clip(const py::object& positions, std::optional<std::vector<std::string>> point_names,
                double fps) {
   Clip out;
   out.clip.positions_mm = poses_from_array(positions, "positions");
@@ -338,7 +338,7 @@ fps: frames per second (> 0).
            })
       .def(
           "with_positions",
-          [](const Clip& c, py::handle positions) {
+          [](const Clip& c, const py::object& positions) {
             Clip out = make_clip(positions, c.clip.point_names, c.clip.fps);
             out.source = c.source;
             return out;
@@ -406,7 +406,7 @@ a malformed file, duet.IoError for one that cannot be opened.)doc");
 
   m.def(
       "write_motion",
-      [](const py::object& path, py::handle clip) {
+      [](const py::object& path, const py::object& clip) {
         const std::string p = path_string(path);
         const MotionClip c = clip_argument(clip, "clip");
         py::gil_scoped_release release;

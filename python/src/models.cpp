@@ -64,7 +64,7 @@ py::dict report_dict(const BaumWelchReport& report) {
 
 // ---- GaussianHmm -------------------------------------------------------------------------------
 
-PyGaussianHmm fit_gaussian_hmm(py::handle clips_arg, int states, const std::string& frame,
+PyGaussianHmm fit_gaussian_hmm(const py::object& clips_arg, int states, const std::string& frame,
                                double energy, std::optional<int> dims,
                                const std::string& covariance, int iterations, double tolerance,
                                std::uint64_t seed, int threads, double fps, py::object progress) {
@@ -214,7 +214,7 @@ writes, byte for byte.)doc")
           py::arg("path"), "Writes the model file duet train hmm writes (atomically).")
       .def(
           "score",
-          [](const PyGaussianHmm& self, py::handle clip, bool per_frame) -> py::object {
+          [](const PyGaussianHmm& self, const py::object& clip, bool per_frame) -> py::object {
             const Eigen::MatrixXd reduced = reduced_frames(self.model, clip);
             ForwardBackwardResult result;
             {
@@ -233,7 +233,7 @@ clip: a duet.Clip with the model's points (any order, matched by name; resampled
 per_frame: return the (frames,) array of log P(o_t | o_1..o_{t-1}) instead (it sums to the total).)doc")
       .def(
           "decode",
-          [](const PyGaussianHmm& self, py::handle clip) {
+          [](const PyGaussianHmm& self, const py::object& clip) {
             const Eigen::MatrixXd reduced = reduced_frames(self.model, clip);
             ViterbiPath path;
             {
@@ -248,7 +248,7 @@ per_frame: return the (frames,) array of log P(o_t | o_1..o_{t-1}) instead (it s
           "indices (hmmlearn's order). clip as for score().")
       .def(
           "posteriors",
-          [](const PyGaussianHmm& self, py::handle clip) {
+          [](const PyGaussianHmm& self, const py::object& clip) {
             const Eigen::MatrixXd reduced = reduced_frames(self.model, clip);
             const ForwardBackwardResult result = self.model.hmm.posteriors(reduced);
             return py::array_t<double>(
@@ -262,7 +262,7 @@ per_frame: return the (frames,) array of log P(o_t | o_1..o_{t-1}) instead (it s
           "gamma[t, i] = P(state i at frame t | clip): (frames, states), rows sum to 1.")
       .def(
           "project",
-          [](const PyGaussianHmm& self, py::handle clip) {
+          [](const PyGaussianHmm& self, const py::object& clip) {
             const Eigen::MatrixXd reduced = reduced_frames(self.model, clip);
             return py::array_t<double>(
                 py::array::ShapeContainer{reduced.rows(), reduced.cols()},

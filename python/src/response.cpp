@@ -93,7 +93,7 @@ nlohmann::json curve_json(const ErrorCurve& curve) {
           {"per_frame_error_mm", std::vector<double>(e.data(), e.data() + e.size())}};
 }
 
-py::object evaluate_response(py::handle train, py::handle test, int states,
+py::object evaluate_response(const py::object& train, const py::object& test, int states,
                              const std::string& frame, const std::string& covariance, double energy,
                              std::optional<int> dims, bool separate_eigenspaces, int heading_frames,
                              double transition_floor, int iterations, double tolerance,
@@ -227,7 +227,7 @@ Frames come out once each, in order; finish() gives the rest. Pushing every fram
 then finishing gives exactly DualModel.respond's poses.)doc")
       .def(
           "push",
-          [](PyStream& s, py::handle frame) {
+          [](PyStream& s, const py::object& frame) {
             const py::array given = py::module_::import("numpy").attr("asarray")(frame);
             const auto array = float_array(given, "frame", given.ndim() == 1 ? 1 : 2);
             Eigen::VectorXd pose(3 * s.points_a);
@@ -272,10 +272,10 @@ its own Gaussians in its PCA coefficients. Poses are in mm; the model works in t
 in A's body frame ("relative") and maps its outputs back to the room.)doc")
       .def_static(
           "fit",
-          [](py::handle pairs, int states, const std::string& frame, const std::string& covariance,
-             double energy, std::optional<int> dims, bool separate_eigenspaces, int heading_frames,
-             double transition_floor, int iterations, double tolerance, std::uint64_t seed,
-             py::object progress) {
+          [](const py::object& pairs, int states, const std::string& frame,
+             const std::string& covariance, double energy, std::optional<int> dims,
+             bool separate_eigenspaces, int heading_frames, double transition_floor, int iterations,
+             double tolerance, std::uint64_t seed, py::object progress) {
             const DualHmmOptions options = dual_options(
                 states, frame, covariance, energy, dims, separate_eigenspaces, heading_frames,
                 transition_floor, iterations, tolerance, seed, std::move(progress));
@@ -321,7 +321,7 @@ The GIL is released while fitting; Ctrl-C raises KeyboardInterrupt after the cur
           py::arg("path"), "Writes the model file duet train dual writes (atomically).")
       .def(
           "respond",
-          [](const PyDualModel& self, py::handle a, const std::string& decoder, int window,
+          [](const PyDualModel& self, const py::object& a, const std::string& decoder, int window,
              const std::string& window_start, std::optional<int> latency_cap,
              const std::string& trellis, double trellis_weight, py::object smooth,
              bool causal_smooth, bool return_details) -> py::object {

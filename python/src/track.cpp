@@ -22,11 +22,11 @@ std::string path_string(const py::object& path) {
   return py::module_::import("os").attr("fspath")(path).cast<std::string>();
 }
 
-py::object track(const py::object& video_arg, const py::object& camera_arg, py::handle model_arg,
-                 bool silhouettes, const std::string& method, int median_frames, long max_frames,
-                 int layers, int particles, int threads, std::uint64_t seed,
-                 std::optional<std::tuple<double, double, double>> init, double fps, bool vertices,
-                 py::object progress) {
+py::object track(const py::object& video_arg, const py::object& camera_arg,
+                 const py::object& model_arg, bool silhouettes, const std::string& method,
+                 int median_frames, long max_frames, int layers, int particles, int threads,
+                 std::uint64_t seed, std::optional<std::tuple<double, double, double>> init,
+                 double fps, bool vertices, py::object progress) {
   std::vector<std::string> problems;
   if (method != "horprasert" && method != "mog2")
     problems.push_back(fmt::format("method: 'horprasert' or 'mog2', got '{}'", method));
@@ -47,7 +47,7 @@ py::object track(const py::object& video_arg, const py::object& camera_arg, py::
   if (py::isinstance<PyGaussianHmm>(model_arg)) {
     model = model_arg.cast<const PyGaussianHmm&>().model;
   } else {
-    model = load_motion_model(path_string(py::reinterpret_borrow<py::object>(model_arg)));
+    model = load_motion_model(path_string(model_arg));
   }
   BodyTrackerOptions options;
   options.annealing.layers = layers;
