@@ -160,19 +160,23 @@ class DualModel:
     @staticmethod
     def fit(
         pairs: Sequence[Pair],
-        states: int,
+        states: Optional[int] = None,
         *,
-        frame: str = "room",
-        covariance: str = "full",
-        energy: float = 0.90,
+        frame: Optional[str] = None,
+        covariance: Optional[str] = None,
+        energy: Optional[float] = None,
         dims: Optional[int] = None,
         separate_eigenspaces: bool = False,
-        heading_frames: int = 1,
+        heading_frames: Optional[int] = None,
         transition_floor: float = 0.0,
         iterations: int = 50,
         tol: float = 1e-5,
         seed: int = 1,
-        progress: Optional[FitProgress] = None,
+        synthesis: Optional[str] = None,
+        neighbours: Optional[int] = None,
+        lag: Optional[float] = None,
+        threads: int = 0,
+        progress: Optional[Callable[[int, int], None]] = None,
     ) -> DualModel: ...
     @staticmethod
     def load(path: PathLike) -> DualModel: ...
@@ -181,26 +185,34 @@ class DualModel:
         self,
         a: ClipLike,
         *,
-        decoder: str = "online",
-        window: int = 10,
-        window_start: str = "prior",
+        decoder: Optional[str] = None,
+        window: Optional[int] = None,
+        window_start: Optional[str] = None,
         latency_cap: Optional[int] = None,
-        trellis: str = "dp",
-        trellis_weight: float = 1.0,
-        smooth: Optional[Sequence[float]] = (1.0, 2.0, 3.0, 2.0, 1.0),
+        synthesis: Optional[str] = None,
+        neighbours: Optional[int] = None,
+        lag_frames: Optional[int] = None,
+        within_state: Optional[bool] = None,
+        trellis: Optional[str] = None,
+        trellis_weight: Optional[float] = None,
+        smooth: Union[str, Sequence[float], None] = "model",
         causal_smooth: bool = False,
         return_details: bool = False,
     ) -> Any: ...  # Clip, or (Clip, dict) with return_details
     def stream(
         self,
         *,
-        decoder: str = "online",
-        window: int = 10,
-        window_start: str = "prior",
+        decoder: Optional[str] = None,
+        window: Optional[int] = None,
+        window_start: Optional[str] = None,
         latency_cap: Optional[int] = None,
-        trellis: str = "dp",
-        trellis_weight: float = 1.0,
-        smooth: Optional[Sequence[float]] = (1.0, 2.0, 3.0, 2.0, 1.0),
+        synthesis: Optional[str] = None,
+        neighbours: Optional[int] = None,
+        lag_frames: Optional[int] = None,
+        within_state: Optional[bool] = None,
+        trellis: Optional[str] = None,
+        trellis_weight: Optional[float] = None,
+        smooth: Union[str, Sequence[float], None] = "model",
         causal_smooth: bool = False,
     ) -> ResponseStream: ...
     @property
@@ -211,6 +223,10 @@ class DualModel:
     def dims_b(self) -> int: ...
     @property
     def frame(self) -> str: ...
+    @property
+    def selection(self) -> Optional[dict[str, Any]]: ...
+    @property
+    def response(self) -> Optional[dict[str, Any]]: ...
     @property
     def fps(self) -> float: ...
     @property
@@ -232,25 +248,29 @@ def evaluate_response(
     train: Union[DualModel, Sequence[Pair]],
     test: Sequence[Pair],
     *,
-    states: int = 12,
-    frame: str = "room",
-    covariance: str = "full",
-    energy: float = 0.90,
+    states: Optional[int] = None,
+    frame: Optional[str] = None,
+    covariance: Optional[str] = None,
+    energy: Optional[float] = None,
     dims: Optional[int] = None,
     separate_eigenspaces: bool = False,
-    heading_frames: int = 1,
+    heading_frames: Optional[int] = None,
     transition_floor: float = 0.0,
     iterations: int = 50,
     tol: float = 1e-5,
     seed: int = 1,
-    window: int = 10,
-    window_start: str = "prior",
-    trellis: str = "dp",
-    trellis_weight: float = 1.0,
-    smooth: Optional[Sequence[float]] = (1.0, 2.0, 3.0, 2.0, 1.0),
+    synthesis: Optional[str] = None,
+    neighbours: Optional[int] = None,
+    lag: Optional[float] = None,
+    threads: int = 0,
+    window: Optional[int] = None,
+    window_start: Optional[str] = None,
+    trellis: Optional[str] = None,
+    trellis_weight: Optional[float] = None,
+    smooth: Union[str, Sequence[float], None] = "model",
     causal_smooth: bool = False,
     cap: int = 2,
-    progress: Optional[FitProgress] = None,
+    progress: Optional[Callable[[int, int], None]] = None,
 ) -> dict[str, Any]: ...
 def track(
     video: PathLike,

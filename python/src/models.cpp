@@ -128,33 +128,75 @@ Eigen::MatrixXd reduced_frames(const MotionModel& model, py::handle clip_arg) {
 
 }  // namespace
 
-PyDualModel train_dual(const std::vector<TrainingPair>& pairs, const DualHmmOptions& options) {
+PyDualModel fit_dual(const std::vector<NamedPair>& pairs, const std::vector<int>& groups,
+                     const ResponseChoiceOptions& options, py::object progress) {
   PyDualModel out;
-  py::gil_scoped_release release;
-  out.model = DualHmm::train(pairs, options, &out.report);
+  auto each = [&progress](std::size_t done, std::size_t total) {
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    if (!progress.is_none()) progress(done, total);
+  };
+  ResponseChoice choice;
+  {
+    py::gil_scoped_release release;
+    choice = choose_response_model(pairs, groups, options, each);
+  }
+  out.model = std::move(choice.model);
+  out.report = std::move(choice.report);
   out.trained = true;
   return out;
 }
 
-DualHmmOptions dual_options(int states, const std::string& frame, const std::string& covariance,
-                            double energy, std::optional<int> dims, bool separate_eigenspaces,
-                            int heading_frames, double transition_floor, int iterations,
-                            double tolerance, std::uint64_t seed, py::object progress) {
-  DualHmmOptions options;
-  options.hmm.states = states;
-  options.hmm.covariance = parse_covariance(covariance);
-  options.hmm.baum_welch.max_iterations = iterations;
-  options.hmm.baum_welch.tolerance = tolerance;
-  options.hmm.baum_welch.transition_floor = transition_floor;
-  options.hmm.baum_welch.seed = seed;
-  options.hmm.baum_welch.progress = interruptible_progress(std::move(progress));
-  options.eigenspace.energy = energy;
-  if (dims) options.eigenspace.dims = *dims;
-  options.pooled_eigenspace = !separate_eigenspaces;
-  options.frame = parse_response_frame(frame);
-  options.body_frame.heading_frames = heading_frames;
-  validate(options);
-  return options;
+ResponseChoiceOptions choice_options(std::optional<int> states, std::optional<std::string> frame,
+                                     std::optional<std::string> covariance,
+                                     std::optional<double> energy, std::optional<int> dims,
+                                     bool separate_eigenspaces, std::optional<int> heading_frames,
+                                     double transition_floor, int iterations, double tolerance,
+                                     std::uint64_t seed, std::optional<std::string> synthesis,
+                                     std::optional<int> neighbours, std::optional<double> lag,
+                                     int threads) {
+  ResponseChoiceRequest r;
+  r.states = states;
+  if (frame) r.frame = parse_response_frame(*frame);
+  r.heading_frames = heading_frames;
+  if (covariance) r.covariance = parse_covariance(*covariance);
+  r.dims = dims;
+  r.energy = energy;
+  if (synthesis) r.synthesis = parse_synthesis_kind(*synthesis);
+  r.neighbours = neighbours;
+  r.lag_seconds = lag;
+  r.separate_eigenspaces = separate_eigenspaces;
+  r.transition_floor = transition_floor;
+  r.iterations = iterations;
+  r.tolerance = tolerance;
+  r.seed = seed;
+  r.threads = threads;
+  return to_choice_options(r);
+}
+
+std::vector<NamedPair> named_pairs(py::handle pairs_arg, const std::string& arg,
+                                   std::vector<int>& groups) {
+  std::vector<NamedPair> out;
+  std::vector<int> people;
+  std::vector<std::string> names;  // a dict's "name" (read_hhi's, as eval respond reports it)
+  bool all_people = true;
+  for (py::handle item : py::iter(pairs_arg)) {
+    const bool named = py::isinstance<py::dict>(item) && item.cast<py::dict>().contains("name");
+    names.push_back(named ? item.cast<py::dict>()["name"].cast<std::string>() : std::string());
+    if (py::isinstance<py::dict>(item) && item.cast<py::dict>().contains("pair")) {
+      people.push_back(1000 + item.cast<py::dict>()["pair"].cast<int>());
+    } else {
+      all_people = false;
+    }
+  }
+  for (auto& p : pairs_argument(pairs_arg, arg)) {
+    const std::size_t i = out.size();
+    groups.push_back(static_cast<int>(i));
+    out.push_back({i < names.size() && !names[i].empty() ? names[i] : p.name,
+                   {std::move(p.a), std::move(p.b)}});
+  }
+  if (all_people && people.size() == out.size()) groups = people;
+  return out;
 }
 
 std::vector<TrainingPair> training_pairs(py::handle pairs_arg, const std::string& arg) {

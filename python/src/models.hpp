@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "bindings.hpp"
+#include "duet/decode/evaluation.hpp"
 #include "duet/model/dual_hmm.hpp"
 #include "duet/model/motion_model.hpp"
 
@@ -17,19 +18,33 @@ struct PyGaussianHmm {
 
 struct PyDualModel {
   DualHmm model;
-  DualHmmReport report;
+  DualHmmReport report;  ///< of the final training on every pair
   bool trained = false;  ///< fitted in this process (report set), not loaded
 };
 
-/// The dual model's training: the one place the automatic configuration choice of `duet train
-/// dual` replaces DualHmm::train once the library has it. Releases the GIL.
-PyDualModel train_dual(const std::vector<TrainingPair>& pairs, const DualHmmOptions& options);
+/// The dual model's training, as `duet train dual` does it: the configuration chosen on the
+/// pairs by inner validation (choose_response_model; `groups[i]` is pair i's group), what
+/// `options` fixes kept. `progress` (None or progress(done, total)) and Ctrl-C are checked after
+/// each inner training. Releases the GIL.
+PyDualModel fit_dual(const std::vector<NamedPair>& pairs, const std::vector<int>& groups,
+                     const ResponseChoiceOptions& options, py::object progress);
 
-/// The options of DualModel.fit's keywords (InvalidArgument listing every problem).
-DualHmmOptions dual_options(int states, const std::string& frame, const std::string& covariance,
-                            double energy, std::optional<int> dims, bool separate_eigenspaces,
-                            int heading_frames, double transition_floor, int iterations,
-                            double tolerance, std::uint64_t seed, py::object progress);
+/// The keywords of DualModel.fit and evaluate_response (None: chosen) as the choice's options
+/// (InvalidArgument listing every problem).
+ResponseChoiceOptions choice_options(std::optional<int> states, std::optional<std::string> frame,
+                                     std::optional<std::string> covariance,
+                                     std::optional<double> energy, std::optional<int> dims,
+                                     bool separate_eigenspaces, std::optional<int> heading_frames,
+                                     double transition_floor, int iterations, double tolerance,
+                                     std::uint64_t seed, std::optional<std::string> synthesis,
+                                     std::optional<int> neighbours, std::optional<double> lag,
+                                     int threads);
+
+/// The pairs of a pairs argument with their groups: read_hhi's dicts (with "pair") grouped by
+/// pair of people, as `eval respond --hhi` does; anything else one group a pair, as
+/// `train dual --pair` does.
+std::vector<NamedPair> named_pairs(py::handle pairs, const std::string& arg,
+                                   std::vector<int>& groups);
 
 /// Pairs argument to library pairs (NaN refused, naming the pair).
 std::vector<TrainingPair> training_pairs(py::handle pairs, const std::string& arg);

@@ -24,30 +24,49 @@ void warn(const std::string& message) {
       .attr("warn")(message, py::module_::import("duet._duet").attr("DuetWarning"), 1);
 }
 
-// The keywords of a response, mapped onto the library's options (defaults as `duet respond`).
-ResponseOptions response_options(const std::string& decoder, int window,
-                                 const std::string& window_start, std::optional<int> latency_cap,
-                                 const std::string& trellis, double trellis_weight,
-                                 py::object smooth, bool causal_smooth) {
-  ResponseOptions options;
-  options.decoder.kind = parse_decoder_kind(decoder);
-  options.decoder.window = window;
-  if (window_start == "prior") {
-    options.decoder.window_start = WindowStart::ModelPrior;
-  } else if (window_start == "middle") {
-    options.decoder.window_start = WindowStart::Middle;
-  } else {
-    throw py::value_error(fmt::format("window_start: 'prior' or 'middle', got '{}'", window_start));
+// The keywords of a response (None: the model's recorded setting, as `duet respond`), applied
+// onto `base`.
+struct ResponseKeywords {
+  std::optional<std::string> decoder;
+  std::optional<int> window;
+  std::optional<std::string> window_start;
+  std::optional<int> latency_cap;
+  std::optional<std::string> synthesis;
+  std::optional<int> neighbours;
+  std::optional<int> lag_frames;
+  std::optional<bool> within_state;
+  std::optional<std::string> trellis;
+  std::optional<double> trellis_weight;
+  py::object smooth = py::str("model");
+  bool causal_smooth = false;
+};
+
+ResponseOptions response_options(const ResponseKeywords& k, ResponseOptions options) {
+  if (k.decoder) options.decoder.kind = parse_decoder_kind(*k.decoder);
+  if (k.window) options.decoder.window = *k.window;
+  if (k.window_start) {
+    if (*k.window_start == "prior") {
+      options.decoder.window_start = WindowStart::ModelPrior;
+    } else if (*k.window_start == "middle") {
+      options.decoder.window_start = WindowStart::Middle;
+    } else {
+      throw py::value_error(
+          fmt::format("window_start: 'prior' or 'middle', got '{}'", *k.window_start));
+    }
   }
-  if (latency_cap) options.decoder.latency_cap = *latency_cap;
-  options.trellis.rule = parse_trellis_rule(trellis);
-  options.trellis.smoothness_weight = trellis_weight;
-  if (smooth.is_none()) {
+  if (k.latency_cap) options.decoder.latency_cap = *k.latency_cap;
+  if (k.synthesis) options.synthesis = parse_synthesis_kind(*k.synthesis);
+  if (k.neighbours) options.neighbours.k = *k.neighbours;
+  if (k.lag_frames) options.neighbours.lag_frames = *k.lag_frames;
+  if (k.within_state) options.neighbours.within_state = *k.within_state;
+  if (k.trellis) options.trellis.rule = parse_trellis_rule(*k.trellis);
+  if (k.trellis_weight) options.trellis.smoothness_weight = *k.trellis_weight;
+  if (k.smooth.is_none()) {
     options.smoothing.weights = {1.0};
-  } else {
-    options.smoothing.weights = smooth.cast<std::vector<double>>();
+  } else if (!py::isinstance<py::str>(k.smooth)) {
+    options.smoothing.weights = k.smooth.cast<std::vector<double>>();
   }
-  options.smoothing.causal = causal_smooth;
+  if (k.causal_smooth) options.smoothing.causal = true;
   validate(options);
   return options;
 }
@@ -87,49 +106,25 @@ py::object parse_json(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
 }
 
-nlohmann::json curve_json(const ErrorCurve& curve) {
-  const auto& e = curve.per_frame_error_mm;
-  return {{"mean_error_mm", curve.mean_error_mm},
-          {"per_frame_error_mm", std::vector<double>(e.data(), e.data() + e.size())}};
-}
-
-py::object evaluate_response(const py::object& train, const py::object& test, int states,
-                             const std::string& frame, const std::string& covariance, double energy,
-                             std::optional<int> dims, bool separate_eigenspaces, int heading_frames,
-                             double transition_floor, int iterations, double tolerance,
-                             std::uint64_t seed, int window, const std::string& window_start,
-                             const std::string& trellis, double trellis_weight, py::object smooth,
-                             bool causal_smooth, int cap, py::object progress) {
+py::object evaluate_response(const py::object& train, const py::object& test,
+                             const ResponseChoiceOptions& choice, const ResponseKeywords& keywords,
+                             int cap, py::object progress) {
   if (cap < 0) throw py::value_error(fmt::format("cap: must be ≥ 0, got {}", cap));
-  const ResponseOptions base =
-      response_options("online", window, window_start, std::nullopt, trellis, trellis_weight,
-                       std::move(smooth), causal_smooth);
-  std::vector<NamedPair> tests;
-  for (auto& p : pairs_argument(test, "test")) {
-    // A pair read by read_hhi keeps its recording's name, as duet eval respond reports it.
-    tests.push_back({p.name, {std::move(p.a), std::move(p.b)}});
-  }
-  {
-    std::size_t i = 0;
-    for (py::handle item : py::iter(test)) {
-      if (py::isinstance<py::dict>(item) && item.cast<py::dict>().contains("name"))
-        tests[i].name = item.cast<py::dict>()["name"].cast<std::string>();
-      ++i;
-    }
-  }
+  std::vector<int> unused;
+  std::vector<NamedPair> tests = named_pairs(test, "test", unused);
   const PyDualModel* model = nullptr;
   PyDualModel trained;
   std::optional<std::size_t> training_pairs_count;
   if (py::isinstance<PyDualModel>(train)) {
     model = &train.cast<const PyDualModel&>();
   } else {
-    const std::vector<TrainingPair> pairs = training_pairs(train, "train");
+    std::vector<int> groups;
+    const std::vector<NamedPair> pairs = named_pairs(train, "train", groups);
     training_pairs_count = pairs.size();
-    trained = train_dual(pairs, dual_options(states, frame, covariance, energy, dims,
-                                             separate_eigenspaces, heading_frames, transition_floor,
-                                             iterations, tolerance, seed, std::move(progress)));
+    trained = fit_dual(pairs, groups, choice, std::move(progress));
     model = &trained;
   }
+  const ResponseOptions base = response_options(keywords, recorded_response_options(model->model));
   const std::vector<DecoderSetting> settings = evaluation_settings(base, cap);
   std::vector<PairEvaluation> results;
   {
@@ -140,69 +135,66 @@ py::object evaluate_response(const py::object& train, const py::object& test, in
       if (PyErr_CheckSignals() != 0) throw py::error_already_set();
     }
   }
-
-  // The document of `duet eval respond --json` (its "selection" is null: no --select here).
-  std::vector<std::string> names;
-  for (const auto& s : settings) names.push_back(s.name);
-  names.insert(names.end(), {"mean_pose", "nearest_neighbour"});
-  bool all_paths_equal = true;
-  nlohmann::json pairs = nlohmann::json::array();
-  for (const auto& r : results) {
-    nlohmann::json decoders = nlohmann::json::object();
-    for (const auto& d : r.decoders) {
-      nlohmann::json entry = curve_json(d.error);
-      std::vector<Eigen::Index> lat = d.latency_frames;
-      std::sort(lat.begin(), lat.end());
-      entry["latency_frames"] = {{"median", lat.empty() ? 0 : lat[lat.size() / 2]},
-                                 {"max", lat.empty() ? 0 : lat.back()}};
-      decoders[d.name] = entry;
-    }
-    all_paths_equal = all_paths_equal && r.online_path_equals_offline;
-    pairs.push_back({{"name", r.name},
-                     {"frames", r.frames},
-                     {"decoders", decoders},
-                     {"baselines",
-                      {{"mean_pose", curve_json(r.mean_pose_baseline)},
-                       {"nearest_neighbour", curve_json(r.nearest_neighbour_baseline)}}},
-                     {"online_path_equals_offline", r.online_path_equals_offline}});
-  }
-  nlohmann::json summary = nlohmann::json::object();
-  for (const auto& n : names) summary[n] = pooled_mean_error_mm(results, n);
-  nlohmann::json model_json = {
-      {"states", model->model.states()}, {"dims_a", model->model.dims_a()},
-      {"dims_b", model->model.dims_b()}, {"frame", to_string(model->model.parts().frame)},
-      {"training_pairs", nullptr},       {"iterations", nullptr}};
-  if (training_pairs_count) model_json["training_pairs"] = *training_pairs_count;
-  if (model->trained) model_json["iterations"] = model->report.baum_welch.iterations;
-  const nlohmann::json out = {{"model", model_json},
-                              {"response",
-                               {{"trellis", to_string(base.trellis.rule)},
-                                {"trellis_weight", base.trellis.smoothness_weight},
-                                {"window", base.decoder.window},
-                                {"smooth", base.smoothing.weights}}},
-                              {"test_pairs", pairs},
-                              {"selection", nullptr},
-                              {"mean_error_mm", summary},
-                              {"online_path_equals_offline", all_paths_equal}};
-  return parse_json(out);
+  // The document of `duet eval respond --json`, from the same library call.
+  return parse_json(evaluation_json(model->model, results, base, training_pairs_count));
 }
 
-#define DUET_RESPONSE_ARGS                                                                         \
-  py::arg("decoder") = "online", py::arg("window") = 10, py::arg("window_start") = "prior",        \
-  py::arg("latency_cap") = py::none(), py::arg("trellis") = "dp", py::arg("trellis_weight") = 1.0, \
-  py::arg("smooth") = std::vector<double>{1.0, 2.0, 3.0, 2.0, 1.0},                                \
-  py::arg("causal_smooth") = false
+#define DUET_RESPONSE_ARGS                                                   \
+  py::arg("decoder") = py::none(), py::arg("window") = py::none(),           \
+  py::arg("window_start") = py::none(), py::arg("latency_cap") = py::none(), \
+  py::arg("synthesis") = py::none(), py::arg("neighbours") = py::none(),     \
+  py::arg("lag_frames") = py::none(), py::arg("within_state") = py::none(),  \
+  py::arg("trellis") = py::none(), py::arg("trellis_weight") = py::none(),   \
+  py::arg("smooth") = "model", py::arg("causal_smooth") = false
+
+#define DUET_RESPONSE_PARAMS                                                                       \
+  std::optional<std::string> decoder, std::optional<int> window,                                   \
+      std::optional<std::string> window_start, std::optional<int> latency_cap,                     \
+      std::optional<std::string> synthesis, std::optional<int> neighbours,                         \
+      std::optional<int> lag_frames, std::optional<bool> within_state,                             \
+      std::optional<std::string> trellis, std::optional<double> trellis_weight, py::object smooth, \
+      bool causal_smooth
+
+#define DUET_RESPONSE_KEYWORDS                                                                   \
+  ResponseKeywords {                                                                             \
+    decoder, window, window_start, latency_cap, synthesis, neighbours, lag_frames, within_state, \
+        trellis, trellis_weight, std::move(smooth), causal_smooth                                \
+  }
+
+#define DUET_FIT_ARGS                                                                         \
+  py::arg("frame") = py::none(), py::arg("covariance") = py::none(),                          \
+  py::arg("energy") = py::none(), py::arg("dims") = py::none(),                               \
+  py::arg("separate_eigenspaces") = false, py::arg("heading_frames") = py::none(),            \
+  py::arg("transition_floor") = 0.0, py::arg("iterations") = 50, py::arg("tol") = 1e-5,       \
+  py::arg("seed") = 1, py::arg("synthesis") = py::none(), py::arg("neighbours") = py::none(), \
+  py::arg("lag") = py::none(), py::arg("threads") = 0
+
+#define DUET_FIT_PARAMS                                                                      \
+  std::optional<int> states, std::optional<std::string> frame,                               \
+      std::optional<std::string> covariance, std::optional<double> energy,                   \
+      std::optional<int> dims, bool separate_eigenspaces, std::optional<int> heading_frames, \
+      double transition_floor, int iterations, double tolerance, std::uint64_t seed,         \
+      std::optional<std::string> synthesis, std::optional<int> neighbours,                   \
+      std::optional<double> lag, int threads
+
+#define DUET_FIT_CHOICE                                                                         \
+  choice_options(states, frame, covariance, energy, dims, separate_eigenspaces, heading_frames, \
+                 transition_floor, iterations, tolerance, seed, synthesis, neighbours, lag,     \
+                 threads)
 
 constexpr const char* kResponseOptionsDoc = R"doc(
-Options (defaults as duet respond):
+Options (None: the model's recorded setting, as duet respond; each one given overrides it):
 decoder: "online" (exact Viterbi states as soon as every surviving path agrees), "windowed"
     (a window of `window` frames: latency window - 2 frames) or "standard" (the whole input first).
 window: the windowed decoder's T (>= 2). window_start: "prior" (frame 0 from the model's pi) or
     "middle" (state (n+1)/2, the thesis). latency_cap: online only: decide a frame at most this
     many frames late (None: never forced).
+synthesis: "neighbours" (mean of B over the `neighbours` training frames nearest to A's full
+    pose; lag_frames: compare A's pose that many frames earlier too; within_state: search the
+    decoded state's frames only), "trellis" (the thesis) or "blend" (their mean).
 trellis: "dp" (shortest path over training frames) or "thesis"; trellis_weight: dp's smoothness
-    weight w >= 0. smooth: moving-average weights (None: no smoothing); causal_smooth: past
-    frames only (no look-ahead).)doc";
+    weight w >= 0. smooth: moving-average weights ("model": the model's; None: no smoothing);
+    causal_smooth: past frames only (no look-ahead).)doc";
 
 }  // namespace
 
@@ -272,35 +264,37 @@ its own Gaussians in its PCA coefficients. Poses are in mm; the model works in t
 in A's body frame ("relative") and maps its outputs back to the room.)doc")
       .def_static(
           "fit",
-          [](const py::object& pairs, int states, const std::string& frame,
-             const std::string& covariance, double energy, std::optional<int> dims,
-             bool separate_eigenspaces, int heading_frames, double transition_floor, int iterations,
-             double tolerance, std::uint64_t seed, py::object progress) {
-            const DualHmmOptions options = dual_options(
-                states, frame, covariance, energy, dims, separate_eigenspaces, heading_frames,
-                transition_floor, iterations, tolerance, seed, std::move(progress));
-            PyDualModel out = train_dual(training_pairs(pairs, "pairs"), options);
+          [](const py::object& pairs, DUET_FIT_PARAMS, py::object progress) {
+            const ResponseChoiceOptions options = DUET_FIT_CHOICE;
+            std::vector<int> groups;
+            const std::vector<NamedPair> named = named_pairs(pairs, "pairs", groups);
+            // As `duet train dual --pair`: every pair its own group.
+            for (std::size_t i = 0; i < groups.size(); ++i) groups[i] = static_cast<int>(i);
+            PyDualModel out = fit_dual(named, groups, options, std::move(progress));
             for (const auto& e : out.report.baum_welch.events) warn(e);
             for (const auto& w : out.report.warnings) warn(w);
             return out;
           },
-          py::arg("pairs"), py::arg("states"), py::kw_only(), py::arg("frame") = "room",
-          py::arg("covariance") = "full", py::arg("energy") = 0.90, py::arg("dims") = py::none(),
-          py::arg("separate_eigenspaces") = false, py::arg("heading_frames") = 1,
-          py::arg("transition_floor") = 0.0, py::arg("iterations") = 50, py::arg("tol") = 1e-5,
-          py::arg("seed") = 1, py::arg("progress") = py::none(),
-          R"doc(Fits the dual model on pairs, as duet train dual does with the same options.
+          py::arg("pairs"), py::arg("states") = py::none(), py::kw_only(), DUET_FIT_ARGS,
+          py::arg("progress") = py::none(),
+          R"doc(Fits the response model on pairs, as duet train dual does with the same options.
 
 pairs: list of (a, b) tuples of duet.Clip (or read_hhi's dicts): time-aligned, the same frame
     count and fps within a pair, the same point names for every A and for every B, no NaN.
-states: hidden states N. frame: "room" or "relative" (B in A's body frame at each frame;
-    heading_frames: A's heading averaged over this many frames, causal).
-covariance: "full" or "diag". energy / dims: PCA dimensions kept (dims wins when set).
+Every option left None is chosen by inner validation on the pairs alone (each pair held out in
+turn; the median of the held-out errors decides), as duet train dual does without flags; the
+choice and every candidate's score are recorded in the model (`selection`, `response`).
+states: hidden states N (chosen among 8 and 16). frame: "room" or "relative" (B in A's body
+    frame at each frame; heading_frames: A's heading averaged over this many frames, causal).
+covariance: "full" or "diag" (default diag). energy / dims: PCA dimensions kept (default 7).
+synthesis: "neighbours", "trellis" or "blend"; neighbours: k of the neighbour mean (chosen
+    among 1, 5, 20, 80); lag: seconds of A's earlier pose compared too (chosen among 0 and 1).
 separate_eigenspaces: one eigenspace for A and one for B instead of one pooled.
 transition_floor: least transition probability after each EM step. iterations, tol, seed:
-    Baum-Welch's cap, stop (nats per frame) and seed.
-progress: None or progress(iteration, max_iterations, log_likelihood).
-The GIL is released while fitting; Ctrl-C raises KeyboardInterrupt after the current iteration.)doc")
+    Baum-Welch's cap, stop (nats per frame) and seed. threads: of the inner validation (0: all
+    cores; the choice does not depend on it).
+progress: None or progress(done, total) after each inner training.
+The GIL is released while fitting; Ctrl-C raises KeyboardInterrupt after the current training.)doc")
       .def_static(
           "load",
           [](const py::object& path) {
@@ -321,13 +315,10 @@ The GIL is released while fitting; Ctrl-C raises KeyboardInterrupt after the cur
           py::arg("path"), "Writes the model file duet train dual writes (atomically).")
       .def(
           "respond",
-          [](const PyDualModel& self, const py::object& a, const std::string& decoder, int window,
-             const std::string& window_start, std::optional<int> latency_cap,
-             const std::string& trellis, double trellis_weight, py::object smooth,
-             bool causal_smooth, bool return_details) -> py::object {
+          [](const PyDualModel& self, const py::object& a, DUET_RESPONSE_PARAMS,
+             bool return_details) -> py::object {
             const ResponseOptions options =
-                response_options(decoder, window, window_start, latency_cap, trellis,
-                                 trellis_weight, std::move(smooth), causal_smooth);
+                response_options(DUET_RESPONSE_KEYWORDS, recorded_response_options(self.model));
             const MotionClip input = response_input(self.model, a);
             ResponseResult result;
             {
@@ -360,14 +351,10 @@ names, the model's fps. return_details=True returns (clip, {"states", "training_
               .c_str())
       .def(
           "stream",
-          [](py::object self, const std::string& decoder, int window,
-             const std::string& window_start, std::optional<int> latency_cap,
-             const std::string& trellis, double trellis_weight, py::object smooth,
-             bool causal_smooth) {
+          [](py::object self, DUET_RESPONSE_PARAMS) {
             const PyDualModel& model = self.cast<const PyDualModel&>();
             const ResponseOptions options =
-                response_options(decoder, window, window_start, latency_cap, trellis,
-                                 trellis_weight, std::move(smooth), causal_smooth);
+                response_options(DUET_RESPONSE_KEYWORDS, recorded_response_options(model.model));
             PyStream s;
             s.owner = self;
             s.stream = std::make_unique<ResponseStream>(model.model, options);
@@ -387,6 +374,14 @@ names, the model's fps. return_details=True returns (clip, {"states", "training_
       .def_property_readonly(
           "frame", [](const PyDualModel& s) { return to_string(s.model.parts().frame); },
           "\"room\" or \"relative\".")
+      .def_property_readonly(
+          "selection", [](const PyDualModel& s) { return parse_json(s.model.parts().selection); },
+          "The choice that trained the model (chosen, every candidate's inner error in mm, "
+          "folds) as a dict, or None for a model that recorded none.")
+      .def_property_readonly(
+          "response", [](const PyDualModel& s) { return parse_json(s.model.parts().response); },
+          "The recorded response settings respond() and stream() start from, as a dict (None: "
+          "the thesis's trellis).")
       .def_property_readonly(
           "fps", [](const PyDualModel& s) { return s.model.parts().fps; },
           "Frame rate of the training pairs.")
@@ -439,25 +434,40 @@ names, the model's fps. return_details=True returns (clip, {"states", "training_
                            s.model.dims_a(), s.model.dims_b(), to_string(s.model.parts().frame));
       });
 
-  m.def("evaluate_response", &evaluate_response, py::arg("train"), py::arg("test"), py::kw_only(),
-        py::arg("states") = 12, py::arg("frame") = "room", py::arg("covariance") = "full",
-        py::arg("energy") = 0.90, py::arg("dims") = py::none(),
-        py::arg("separate_eigenspaces") = false, py::arg("heading_frames") = 1,
-        py::arg("transition_floor") = 0.0, py::arg("iterations") = 50, py::arg("tol") = 1e-5,
-        py::arg("seed") = 1, py::arg("window") = 10, py::arg("window_start") = "prior",
-        py::arg("trellis") = "dp", py::arg("trellis_weight") = 1.0,
-        py::arg("smooth") = std::vector<double>{1.0, 2.0, 3.0, 2.0, 1.0},
-        py::arg("causal_smooth") = false, py::arg("cap") = 2, py::arg("progress") = py::none(),
-        R"doc(Held-out accuracy of the response: the numbers of duet eval respond --json, as a dict.
+  m.def(
+      "evaluate_response",
+      [](const py::object& train, const py::object& test, DUET_FIT_PARAMS,
+         std::optional<int> window, std::optional<std::string> window_start,
+         std::optional<std::string> trellis, std::optional<double> trellis_weight,
+         py::object smooth, bool causal_smooth, int cap, py::object progress) {
+        const ResponseChoiceOptions choice = DUET_FIT_CHOICE;
+        ResponseKeywords k;
+        k.window = window;
+        k.window_start = window_start;
+        k.trellis = trellis;
+        k.trellis_weight = trellis_weight;
+        k.smooth = std::move(smooth);
+        k.causal_smooth = causal_smooth;
+        return evaluate_response(train, test, choice, k, cap, std::move(progress));
+      },
+      py::arg("train"), py::arg("test"), py::kw_only(), py::arg("states") = py::none(),
+      DUET_FIT_ARGS, py::arg("window") = py::none(), py::arg("window_start") = py::none(),
+      py::arg("trellis") = py::none(), py::arg("trellis_weight") = py::none(),
+      py::arg("smooth") = "model", py::arg("causal_smooth") = false, py::arg("cap") = 2,
+      py::arg("progress") = py::none(),
+      R"doc(Held-out accuracy of the response: the numbers of duet eval respond --json, as a dict.
 
-train: a fitted duet.DualModel, or training pairs (as DualModel.fit's) to fit one on with the
-    training keywords (states ... seed, defaults as duet eval respond).
+train: a fitted duet.DualModel, or training pairs (as DualModel.fit's) to fit one on as
+    duet eval respond does: the keywords left None are chosen on the training pairs alone
+    (read_hhi's dicts grouped by pair of people, as eval respond --hhi; other pairs one group
+    each, as --train-pair). The response keywords override the model's recorded settings.
 test: held-out pairs (a, b): B is generated from A with every decoder (standard, windowed,
     online, online capped at `cap` frames) and compared with the true B.
-Returns {"model", "response", "test_pairs", "selection" (None), "mean_error_mm",
+Returns {"model", "response", "test_pairs", "selection", "mean_error_mm", "error_split",
 "online_path_equals_offline"}: errors in mm (mean over B's points of the Euclidean distance),
-per test pair per decoder with per-frame curves, beside the mean-pose and nearest-neighbour
-baselines. A model passed in has "training_pairs" and "iterations" None.)doc");
+per test pair per decoder with per-frame curves and their split (placement, pose, lag, jumps),
+beside the mean-pose, nearest-neighbour and k-nearest-mean baselines. A model passed in has
+"training_pairs" None.)doc");
 }
 
 }  // namespace duet::python

@@ -26,6 +26,15 @@ def test_a_python_fit_writes_the_file_duet_train_dual_writes(tmp_path, pair_file
     assert (tmp_path / "py.dual").read_bytes() == (tmp_path / "cli.dual").read_bytes()
 
 
+def test_the_choice_is_recorded_and_fixed_options_narrow_it(pair_files):
+    model = fit(pair_files[:2], frame="room", neighbours=5, lag=0.0)
+    chosen = model.selection["chosen"]
+    assert chosen.startswith("room/s4/")
+    names = [c["candidate"] for c in model.selection["candidates"]]
+    assert chosen in names and all(n.startswith("room/s4/") for n in names)
+    assert model.response["synthesis"] in ("neighbours", "trellis", "blend")
+
+
 def test_relative_frame_fit_equals_the_cli_too(tmp_path, pair_files, run_duet):
     args = ["train", "dual", "--states", "4", "--seed", "3", "--frame", "relative", "--dims", "3",
             "--heading-frames", "5", "--covariance", "diag", "--separate-eigenspaces"]

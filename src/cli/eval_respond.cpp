@@ -128,20 +128,6 @@ Split read_split(const EvalRespondArgs& a) {
   return split;
 }
 
-nlohmann::json split_json(const ErrorSplit& s) {
-  return {{"placement_mm", s.placement_mm}, {"pose_mm", s.pose_mm},
-          {"lag_frames", s.lag_frames},     {"lagged_error_mm", s.lagged_error_mm},
-          {"jump_mm", s.jump_mm},           {"truth_jump_mm", s.truth_jump_mm}};
-}
-
-nlohmann::json curve_json(const ErrorCurve& curve) {
-  return {{"mean_error_mm", curve.mean_error_mm},
-          {"split", split_json(curve.split)},
-          {"per_frame_error_mm",
-           std::vector<double>(curve.per_frame_error_mm.data(),
-                               curve.per_frame_error_mm.data() + curve.per_frame_error_mm.size())}};
-}
-
 std::vector<PlotSeries> series_of(const PairEvaluation& pair) {
   std::vector<PlotSeries> series;
   for (const auto& d : pair.decoders) series.push_back({d.name, d.error.per_frame_error_mm});
@@ -230,51 +216,12 @@ void run(const EvalRespondArgs& a) {
   }
   bar.finish();
 
-  std::vector<std::string> names;
-  for (const auto& s : settings) names.push_back(s.name);
-  std::vector<std::string> all_names = names;
+  const nlohmann::json out = evaluation_json(model, results, base, split.train.size());
+  bool all_paths_equal = out.at("online_path_equals_offline").get<bool>();
+  std::vector<std::string> all_names;
+  for (const auto& s : settings) all_names.push_back(s.name);
   all_names.insert(all_names.end(), baseline_names().begin(), baseline_names().end());
-  bool all_paths_equal = true;
-  nlohmann::json pairs = nlohmann::json::array();
-  for (const auto& r : results) {
-    nlohmann::json decoders = nlohmann::json::object();
-    for (const auto& d : r.decoders) {
-      nlohmann::json entry = curve_json(d.error);
-      std::vector<Eigen::Index> lat = d.latency_frames;
-      std::sort(lat.begin(), lat.end());
-      entry["latency_frames"] = {{"median", lat.empty() ? 0 : lat[lat.size() / 2]},
-                                 {"max", lat.empty() ? 0 : lat.back()}};
-      decoders[d.name] = entry;
-    }
-    all_paths_equal = all_paths_equal && r.online_path_equals_offline;
-    pairs.push_back({{"name", r.name},
-                     {"frames", r.frames},
-                     {"decoders", decoders},
-                     {"baselines",
-                      {{"mean_pose", curve_json(r.mean_pose_baseline)},
-                       {"nearest_neighbour", curve_json(r.nearest_neighbour_baseline)},
-                       {"knn_mean", curve_json(r.nearest_neighbours_mean_baseline)}}},
-                     {"online_path_equals_offline", r.online_path_equals_offline}});
-  }
-  nlohmann::json summary = nlohmann::json::object();
-  nlohmann::json splits = nlohmann::json::object();
-  for (const auto& n : all_names) {
-    summary[n] = pooled_mean_error_mm(results, n);
-    splits[n] = split_json(pooled_error_split(results, n));
-  }
-  const nlohmann::json out = {{"model",
-                               {{"states", model.states()},
-                                {"dims_a", model.dims_a()},
-                                {"dims_b", model.dims_b()},
-                                {"frame", to_string(model.parts().frame)},
-                                {"training_pairs", split.train.size()},
-                                {"knn_baseline_k", knn_baseline_k(model)}}},
-                              {"response", to_json(base)},
-                              {"test_pairs", pairs},
-                              {"selection", selection_json},
-                              {"mean_error_mm", summary},
-                              {"error_split", splits},
-                              {"online_path_equals_offline", all_paths_equal}};
+  const nlohmann::json& summary = out.at("mean_error_mm");
   if (a.json) {
     print_json(out);
     return;

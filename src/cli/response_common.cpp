@@ -138,7 +138,6 @@ void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags) {
 
 ResponseChoiceOptions to_choice_options(const DualTrainFlags& flags,
                                         std::vector<std::string>& problems) {
-  ResponseChoiceOptions o;
   if (flags.states && *flags.states < 1)
     problems.push_back(fmt::format("--states must be ≥ 1, got {}", *flags.states));
   if (flags.energy && !(*flags.energy > 0.0 && *flags.energy <= 1.0))
@@ -160,23 +159,30 @@ ResponseChoiceOptions to_choice_options(const DualTrainFlags& flags,
     problems.push_back(fmt::format("--lag must be finite and ≥ 0, got {}", *flags.lag_seconds));
   if (flags.threads < 0)
     problems.push_back(fmt::format("--threads must be ≥ 0, got {}", flags.threads));
-  o.base.hmm.baum_welch.max_iterations = flags.iterations;
-  o.base.hmm.baum_welch.tolerance = flags.tolerance;
-  o.base.hmm.baum_welch.transition_floor = flags.transition_floor;
-  o.base.hmm.baum_welch.seed = flags.seed;
-  o.base.pooled_eigenspace = !flags.separate_eigenspaces;
-  if (flags.states) o.states = {*flags.states};
-  if (flags.frame) o.frames = {parse_response_frame(*flags.frame)};
-  if (flags.heading_frames) o.heading_frames = *flags.heading_frames;
+  if (!problems.empty()) return ResponseChoiceOptions{};
+  ResponseChoiceRequest r;
+  r.states = flags.states;
+  if (flags.frame) r.frame = parse_response_frame(*flags.frame);
+  r.heading_frames = flags.heading_frames;
   if (flags.covariance)
-    o.covariance = *flags.covariance == "full" ? CovarianceType::Full : CovarianceType::Diagonal;
-  if (flags.dims) o.dims = *flags.dims;
-  if (flags.energy) o.energy = *flags.energy;
-  if (flags.synthesis) o.synthesis = parse_synthesis_kind(*flags.synthesis);
-  if (flags.neighbours) o.neighbour_counts = {*flags.neighbours};
-  if (flags.lag_seconds) o.lag_seconds = {*flags.lag_seconds};
-  o.threads = flags.threads;
-  return o;
+    r.covariance = *flags.covariance == "full" ? CovarianceType::Full : CovarianceType::Diagonal;
+  r.dims = flags.dims;
+  r.energy = flags.energy;
+  if (flags.synthesis) r.synthesis = parse_synthesis_kind(*flags.synthesis);
+  r.neighbours = flags.neighbours;
+  r.lag_seconds = flags.lag_seconds;
+  r.separate_eigenspaces = flags.separate_eigenspaces;
+  r.transition_floor = flags.transition_floor;
+  r.iterations = flags.iterations;
+  r.tolerance = flags.tolerance;
+  r.seed = flags.seed;
+  r.threads = flags.threads;
+  try {
+    return to_choice_options(r);
+  } catch (const InvalidArgument& e) {
+    problems.emplace_back(e.what());
+    return ResponseChoiceOptions{};
+  }
 }
 
 ResponseChoice choose_response_reporting(const std::vector<NamedPair>& pairs,

@@ -230,6 +230,72 @@ CandidateSelection select_by_inner_cross_validation(
   return selection;
 }
 
+namespace {
+nlohmann::json split_json(const ErrorSplit& s) {
+  return {{"placement_mm", s.placement_mm}, {"pose_mm", s.pose_mm},
+          {"lag_frames", s.lag_frames},     {"lagged_error_mm", s.lagged_error_mm},
+          {"jump_mm", s.jump_mm},           {"truth_jump_mm", s.truth_jump_mm}};
+}
+
+nlohmann::json curve_json(const ErrorCurve& curve) {
+  return {{"mean_error_mm", curve.mean_error_mm},
+          {"split", split_json(curve.split)},
+          {"per_frame_error_mm",
+           std::vector<double>(curve.per_frame_error_mm.data(),
+                               curve.per_frame_error_mm.data() + curve.per_frame_error_mm.size())}};
+}
+}  // namespace
+
+nlohmann::json evaluation_json(const DualHmm& model, const std::vector<PairEvaluation>& results,
+                               const ResponseOptions& response,
+                               std::optional<std::size_t> training_pairs) {
+  std::vector<std::string> names;
+  if (!results.empty())
+    for (const auto& d : results.front().decoders) names.push_back(d.name);
+  names.insert(names.end(), baseline_names().begin(), baseline_names().end());
+  bool all_paths_equal = true;
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& r : results) {
+    nlohmann::json decoders = nlohmann::json::object();
+    for (const auto& d : r.decoders) {
+      nlohmann::json entry = curve_json(d.error);
+      std::vector<Eigen::Index> lat = d.latency_frames;
+      std::sort(lat.begin(), lat.end());
+      entry["latency_frames"] = {{"median", lat.empty() ? 0 : lat[lat.size() / 2]},
+                                 {"max", lat.empty() ? 0 : lat.back()}};
+      decoders[d.name] = entry;
+    }
+    nlohmann::json baselines = nlohmann::json::object();
+    for (const auto& b : baseline_names()) baselines[b] = curve_json(curve_of(r, b));
+    all_paths_equal = all_paths_equal && r.online_path_equals_offline;
+    pairs.push_back({{"name", r.name},
+                     {"frames", r.frames},
+                     {"decoders", decoders},
+                     {"baselines", baselines},
+                     {"online_path_equals_offline", r.online_path_equals_offline}});
+  }
+  nlohmann::json summary = nlohmann::json::object();
+  nlohmann::json splits = nlohmann::json::object();
+  for (const auto& n : names) {
+    summary[n] = pooled_mean_error_mm(results, n);
+    splits[n] = split_json(pooled_error_split(results, n));
+  }
+  return {{"model",
+           {{"states", model.states()},
+            {"dims_a", model.dims_a()},
+            {"dims_b", model.dims_b()},
+            {"frame", to_string(model.parts().frame)},
+            {"training_pairs",
+             training_pairs ? nlohmann::json(*training_pairs) : nlohmann::json(nullptr)},
+            {"knn_baseline_k", knn_baseline_k(model)}}},
+          {"response", to_json(response)},
+          {"test_pairs", pairs},
+          {"selection", model.parts().selection},
+          {"mean_error_mm", summary},
+          {"error_split", splits},
+          {"online_path_equals_offline", all_paths_equal}};
+}
+
 void validate(const ResponseChoiceOptions& o) {
   std::vector<std::string> problems;
   try {
@@ -271,6 +337,27 @@ void validate(const ResponseChoiceOptions& o) {
     for (const auto& p : problems) message += (message.empty() ? "" : "; ") + p;
     throw InvalidArgument(message);
   }
+}
+
+ResponseChoiceOptions to_choice_options(const ResponseChoiceRequest& r) {
+  ResponseChoiceOptions o;
+  o.base.hmm.baum_welch.max_iterations = r.iterations;
+  o.base.hmm.baum_welch.tolerance = r.tolerance;
+  o.base.hmm.baum_welch.transition_floor = r.transition_floor;
+  o.base.hmm.baum_welch.seed = r.seed;
+  o.base.pooled_eigenspace = !r.separate_eigenspaces;
+  if (r.states) o.states = {*r.states};
+  if (r.frame) o.frames = {*r.frame};
+  if (r.heading_frames) o.heading_frames = *r.heading_frames;
+  if (r.covariance) o.covariance = *r.covariance;
+  if (r.dims) o.dims = *r.dims;
+  if (r.energy) o.energy = *r.energy;
+  o.synthesis = r.synthesis;
+  if (r.neighbours) o.neighbour_counts = {*r.neighbours};
+  if (r.lag_seconds) o.lag_seconds = {*r.lag_seconds};
+  o.threads = r.threads;
+  validate(o);
+  return o;
 }
 
 namespace {

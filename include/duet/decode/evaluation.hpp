@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -131,6 +132,15 @@ CandidateSelection select_by_inner_cross_validation(
     const std::vector<NamedPair>& pairs, const std::vector<int>& groups,
     const std::vector<ResponseCandidate>& candidates, int capped_latency = 2, int threads = 0);
 
+/// The report of an evaluation as `duet eval respond --json` prints it: "model" (states, dims,
+/// frame, `training_pairs` (null when not given), the k of baseline 3), "response" (the options
+/// evaluated), "test_pairs" (per pair: every decoder's and baseline's curve with its split and,
+/// for decoders, median and max latency), "selection" (the model's recorded choice or null),
+/// "mean_error_mm" and "error_split" pooled per setting, "online_path_equals_offline".
+nlohmann::json evaluation_json(const DualHmm& model, const std::vector<PairEvaluation>& results,
+                               const ResponseOptions& response,
+                               std::optional<std::size_t> training_pairs);
+
 /// The automatic choice of a response model from its training pairs alone (beyond the thesis:
 /// what `duet train dual` does without configuration flags). Candidates: every training
 /// configuration (frame × states; diagonal Σ, `dims` PCA dimensions) crossed with every response
@@ -163,6 +173,27 @@ struct ResponseChoiceOptions {
 };
 /// Lists every problem in one InvalidArgument.
 void validate(const ResponseChoiceOptions& options);
+
+/// What a command line or a script fixes of the choice (unset: chosen) and the training
+/// settings; to_choice_options makes the options (and validates them).
+struct ResponseChoiceRequest {
+  std::optional<int> states;
+  std::optional<ResponseFrame> frame;
+  std::optional<int> heading_frames;
+  std::optional<CovarianceType> covariance;
+  std::optional<int> dims;
+  std::optional<double> energy;
+  std::optional<SynthesisKind> synthesis;
+  std::optional<int> neighbours;
+  std::optional<double> lag_seconds;
+  bool separate_eigenspaces = false;
+  double transition_floor = 0.0;
+  int iterations = 50;
+  double tolerance = 1e-5;
+  std::uint64_t seed = 1;
+  int threads = 0;
+};
+ResponseChoiceOptions to_choice_options(const ResponseChoiceRequest& request);
 
 struct ResponseChoice {
   DualHmm model;  ///< trained on every pair with the chosen configuration; choice recorded
