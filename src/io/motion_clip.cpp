@@ -1,8 +1,10 @@
 #include "duet/io/motion_clip.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "duet/io/error.hpp"
@@ -30,6 +32,34 @@ void validate(const MotionClip& clip, const std::string& what) {
     if (!seen.insert(name).second) problems += fmt::format("; point name '{}' repeated", name);
   }
   if (!problems.empty()) throw InvalidArgument(what + ": invalid motion" + problems);
+}
+
+std::vector<std::string> make_point_names_unique(std::vector<std::string>& names) {
+  const std::set<std::string> original(names.begin(), names.end());
+  if (original.size() == names.size()) return {};
+  std::set<std::string> taken;
+  // For each repeated name, in the order of its first repeat: its renamed copies.
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<std::string>> renamed;
+  for (auto& name : names) {
+    if (taken.insert(name).second) continue;
+    auto& copies = renamed[name];
+    if (copies.empty()) order.push_back(name);
+    std::string candidate;
+    for (std::size_t k = 2;; ++k) {
+      candidate = fmt::format("{}_{}", name, k);
+      if (!original.contains(candidate) && !taken.contains(candidate)) break;
+    }
+    taken.insert(candidate);
+    copies.push_back(candidate);
+    name = candidate;
+  }
+  std::vector<std::string> report;
+  for (const auto& name : order) {
+    const auto& copies = renamed[name];
+    report.push_back(fmt::format("{} ({}x: {})", name, copies.size() + 1, fmt::join(copies, ", ")));
+  }
+  return report;
 }
 
 }  // namespace duet

@@ -1,6 +1,7 @@
 #include "duet/io/trc.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <charconv>
@@ -162,7 +163,6 @@ MotionClip parse_trc(std::string_view text, const std::string& source_name,
   const auto names_line = fields_of(3).values;
   MotionClip clip;
   clip.fps = fps;
-  std::set<std::string> seen;
   for (std::size_t m = 0; m < markers; ++m) {
     const std::size_t column = 2 + 3 * m;
     if (column >= names_line.size() || names_line[column].empty()) {
@@ -172,9 +172,13 @@ MotionClip parse_trc(std::string_view text, const std::string& source_name,
               "expected {} marker names (every third column from the third), found name {} missing",
               markers, m + 1));
     }
-    if (!seen.insert(names_line[column]).second)
-      fail(4, fmt::format("marker name '{}' repeated", names_line[column]));
     clip.point_names.push_back(names_line[column]);
+  }
+  // Cortex and EVa RealTime write repeated names; the columns still say which is which.
+  const auto repeated = make_point_names_unique(clip.point_names);
+  if (!repeated.empty()) {
+    warnings.push_back(fmt::format("{}:4: marker names repeated, later ones renamed: {}",
+                                   source_name, fmt::join(repeated, "; ")));
   }
   const std::size_t width = 2 + 3 * markers;
   if (names_line.size() > width)

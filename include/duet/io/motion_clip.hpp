@@ -34,4 +34,12 @@ struct MotionClip {
 /// Throws InvalidArgument if the clip breaks its invariants (sizes, fps, duplicate names).
 void validate(const MotionClip& clip, const std::string& what);
 
+/// Makes repeated point names unique, in place, the way every marker reader does it: the first
+/// occurrence keeps its name and each later one becomes "<name>_<k>" with the smallest k >= 2
+/// that is neither a name in the list nor one given before ("RKNE", "RKNE" -> "RKNE",
+/// "RKNE_2"; with a real "RKNE_2" in the list the repeat becomes "RKNE_3"). Columns keep their
+/// order. Returns one line naming each repeated name, how often it occurs and what its repeats
+/// became ("RKNE (2x: RKNE_2)"), or nothing when the names were unique.
+std::vector<std::string> make_point_names_unique(std::vector<std::string>& names);
+
 }  // namespace duet

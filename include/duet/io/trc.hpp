@@ -21,6 +21,8 @@ namespace duet {
 ///   (blank lines), then one row a frame: frame number, time in s, 3 coordinates a marker.
 /// An empty coordinate is a gap (NaN). Units mm, cm, m (or options.mm_per_unit when the field
 /// is empty) → mm; fps = DataRate. CRLF line ends and trailing empty fields are accepted.
+/// Repeated marker names are read, made unique by make_point_names_unique ("RKNE", "RKNE_2"),
+/// with a warning naming the file and the names.
 /// Lenient cases (strict throws ParseError with lenient_could_read = true; lenient reads and
 /// warns): commas instead of tabs, quoted fields, NumFrames disagreeing with the rows, rows with
 /// missing trailing fields (gaps). Errors name the file and the line.
