@@ -28,8 +28,8 @@ void add_motion_read_flags(CLI::App* command, MotionReadFlags& flags) {
                       "source length unit where the file does not say: mm, cm, m, inch, cmu "
                       "(56.444 mm)");
   command->add_flag("--lenient", flags.lenient,
-                    "read what can be read unambiguously from a slightly wrong file, with a "
-                    "warning");
+                    "read a slightly wrong file where reading it needs a guess, with a warning "
+                    "(what reads unambiguously is read without it)");
   command->add_option("--skeleton", flags.skeleton,
                       "ASF skeleton for AMC input (default: <subject>.asf beside the file)");
   command->add_option("--columns", flags.columns,

@@ -1,6 +1,7 @@
 #include "duet/io/c3d.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <bit>
@@ -10,7 +11,6 @@
 #include <limits>
 #include <map>
 #include <optional>
-#include <set>
 
 #include "duet/io/error.hpp"
 
@@ -142,8 +142,14 @@ std::string trimmed(const std::string& s) {
                    lenient_could_read);
 }
 
+/// Reads the parameter chain from `start` (the section's first byte) to `section_end`. The chain
+/// ends at a zero name length, a zero next-offset, or a next-offset that leads outside the
+/// section: Vicon 370 (MIPS) files store the last parameter's offset byte-swapped, pointing into
+/// the point data, and following it would read the data as parameters. `notes` collects what
+/// broke the standard.
 Parameters parse_parameters(std::span<const std::uint8_t> bytes, const std::string& source,
-                            std::size_t start) {
+                            std::size_t start, std::size_t section_end,
+                            std::vector<std::string>& notes) {
   const ByteReader probe(bytes, source, Processor::Intel);
   const auto processor_byte = probe.u8(start + 3, "the parameter section's processor type");
   if (processor_byte < 84 || processor_byte > 86) {
@@ -154,8 +160,7 @@ Parameters parse_parameters(std::span<const std::uint8_t> bytes, const std::stri
   Parameters params;
   params.processor = static_cast<Processor>(processor_byte);
   const ByteReader in(bytes, source, params.processor);
-  // The section's own block count is often wrong in real files; the file's end bounds it.
-  const std::size_t end = bytes.size();
+  const std::size_t end = std::min(section_end, bytes.size());
   std::map<int, std::string> group_names;
   std::vector<std::pair<int, std::pair<std::string, Parameter>>> pending;
   std::size_t pos = start + 4;
@@ -184,7 +189,7 @@ Parameters parse_parameters(std::span<const std::uint8_t> bytes, const std::stri
         p.dims.push_back(dim);
         // Bound the product by the file size before it can overflow.
         p.elements *= dim;
-        if (p.elements > end)
+        if (p.elements > bytes.size())
           fail_at(source, offset_pos + 4 + d,
                   fmt::format("parameter '{}' is larger than the file", name));
       }
@@ -194,11 +199,23 @@ Parameters parse_parameters(std::span<const std::uint8_t> bytes, const std::stri
       pending.push_back({id, {name, p}});
     }
     if (next == 0) break;
+    // The offset counts from the offset field itself.
+    const auto target = static_cast<std::int64_t>(offset_pos) + next;
+    if (target >= static_cast<std::int64_t>(end) || target < static_cast<std::int64_t>(start)) {
+      // Pointing exactly at the section's end is a common way to end the chain.
+      if (target != static_cast<std::int64_t>(end)) {
+        notes.push_back(fmt::format(
+            "(byte offset {}): the offset after parameter '{}' leads to byte {}, outside the "
+            "parameter section (bytes {} to {}); the parameters end there",
+            offset_pos, name, target, start, end));
+      }
+      break;
+    }
     if (next < 0)
       fail_at(source, offset_pos,
               fmt::format("expected a positive offset to the next parameter after '{}', found {}",
                           name, next));
-    pos = offset_pos + static_cast<std::size_t>(next);
+    pos = static_cast<std::size_t>(target);
   }
   for (auto& [id, named] : pending) {
     const auto g = group_names.find(id);
@@ -296,6 +313,31 @@ double unit_mm(const std::string& unit, const std::string& source, std::size_t o
                   unit));
 }
 
+/// Where the parameter section ends: the larger of its own block count (byte 2 of the section)
+/// and the header's data start, both of which real files sometimes get wrong in one direction
+/// (too small); the file's end when neither says anything.
+std::size_t parameter_section_end(std::span<const std::uint8_t> bytes, const std::string& source,
+                                  std::size_t param_block) {
+  const std::size_t start = (param_block - 1) * kBlock;
+  if (start + 4 > bytes.size()) return bytes.size();
+  std::size_t end = 0;
+  if (bytes[start + 2] > 0) end = start + bytes[start + 2] * kBlock;
+  const std::uint8_t processor_byte = bytes[start + 3];
+  if (processor_byte >= 84 && processor_byte <= 86) {
+    const Header h = read_header(ByteReader(bytes, source, static_cast<Processor>(processor_byte)));
+    if (h.data_start_block > param_block) end = std::max(end, (h.data_start_block - 1) * kBlock);
+  }
+  return end == 0 ? bytes.size() : std::min(end, bytes.size());
+}
+
+/// One reading of the point data's place and frame size.
+struct Layout {
+  std::size_t data_start_block = 0;
+  std::size_t analog_per_frame = 0;  ///< analog words after the points of each frame
+  std::string data_start_from;       ///< which field gave each number (for the warning)
+  std::string analog_from;
+};
+
 }  // namespace
 
 MotionClip parse_c3d(std::span<const std::uint8_t> bytes, const std::string& source_name,
@@ -309,26 +351,21 @@ MotionClip parse_c3d(std::span<const std::uint8_t> bytes, const std::string& sou
     fail_at(source_name, 1,
             fmt::format("expected the C3D key 0x50 in byte 1, found 0x{:02x}", bytes[1]));
 
-  // What strict mode refuses but lenient mode reads: (byte offset, what was wrong).
-  std::optional<std::pair<std::size_t, std::string>> lenient_issue;
-  auto issue = [&](std::size_t offset, std::string what) {
-    if (!options.lenient && !lenient_issue) lenient_issue.emplace(offset, what);
-    if (options.lenient)
-      warnings.push_back(fmt::format("{} (byte offset {}): {}", source_name, offset, what));
-  };
-
   const std::size_t param_block = bytes[0];
   std::optional<Parameters> params;
   std::optional<ParseError> param_error;
+  std::vector<std::string> param_notes;
   try {
     if (param_block < 2)
       fail_at(
           source_name, 0,
           fmt::format("expected a parameter block number >= 2 in byte 0, found {}", param_block));
-    params = parse_parameters(bytes, source_name, (param_block - 1) * kBlock);
+    params = parse_parameters(bytes, source_name, (param_block - 1) * kBlock,
+                              parameter_section_end(bytes, source_name, param_block), param_notes);
   } catch (const ParseError& e) {
     param_error = e;
   }
+  for (const auto& note : param_notes) warnings.push_back(fmt::format("{} {}", source_name, note));
 
   Processor processor = Processor::Intel;
   Header header;
@@ -346,6 +383,8 @@ MotionClip parse_c3d(std::span<const std::uint8_t> bytes, const std::string& sou
         break;
       }
     }
+    // Reading from the header alone guesses the processor and names the points P1…: only with
+    // --lenient.
     if (!found || !options.lenient) {
       throw ParseError(
           source_name, param_error->where(),
@@ -362,21 +401,24 @@ MotionClip parse_c3d(std::span<const std::uint8_t> bytes, const std::string& sou
   std::size_t points = header.points;
   double scale = header.scale;
   double rate = header.rate;
-  std::size_t data_start_block = header.data_start_block;
   std::size_t frames =
       header.last_frame >= header.first_frame ? header.last_frame - header.first_frame + 1 : 0;
   std::vector<std::string> labels;
   std::string units;
   std::size_t units_offset = 0;
+  std::size_t labels_offset = 0;
+  // The layouts to try, the standard's first: parameters over the header.
+  std::vector<Layout> layouts;
+  const Layout from_header{header.data_start_block, header.analog_per_frame, "the header",
+                           "the header"};
   if (params) {
     if (auto v = number(*params, in, "POINT:USED", 0, true)) points = static_cast<std::size_t>(*v);
     if (auto v = number(*params, in, "POINT:SCALE")) scale = *v;
     if (auto v = number(*params, in, "POINT:RATE")) rate = *v;
-    if (auto v = number(*params, in, "POINT:DATA_START", 0, true))
-      data_start_block = static_cast<std::size_t>(*v);
     if (auto v = number(*params, in, "POINT:FRAMES", 0, true))
       frames = static_cast<std::size_t>(std::max(0.0, *v));
     labels = strings(*params, in, "POINT:LABELS");
+    if (const Parameter* p = params->find("POINT:LABELS")) labels_offset = p->data_offset;
     // More than 255 labels continue in LABELS2, LABELS3, …
     for (int k = 2; labels.size() < points; ++k) {
       auto more = strings(*params, in, fmt::format("POINT:LABELS{}", k));
@@ -390,52 +432,126 @@ MotionClip parse_c3d(std::span<const std::uint8_t> bytes, const std::string& sou
       warnings.push_back(fmt::format("{}: header says {} points, POINT:USED {}; using POINT:USED",
                                      source_name, header.points, points));
     }
+    Layout from_params = from_header;
+    if (auto v = number(*params, in, "POINT:DATA_START", 0, true)) {
+      from_params.data_start_block = static_cast<std::size_t>(*v);
+      from_params.data_start_from = "POINT:DATA_START";
+    }
+    // Analog words per point frame: channels × (analog rate ÷ point rate), a whole number.
+    const auto channels = number(*params, in, "ANALOG:USED", 0, true);
+    const auto analog_rate = number(*params, in, "ANALOG:RATE");
+    if (channels && *channels == 0.0) {
+      from_params.analog_per_frame = 0;
+      from_params.analog_from = "ANALOG:USED";
+    } else if (channels && analog_rate && std::isfinite(rate) && rate > 0.0) {
+      const double ratio = *analog_rate / rate;
+      const double samples = std::round(ratio);
+      if (std::isfinite(ratio) && samples >= 1.0 && samples <= 65535.0 &&
+          std::abs(ratio - samples) < 1e-3) {
+        from_params.analog_per_frame =
+            static_cast<std::size_t>(*channels) * static_cast<std::size_t>(samples);
+        from_params.analog_from = "ANALOG:USED × ANALOG:RATE / POINT:RATE";
+      }
+    }
+    layouts.push_back(from_params);
+    // The other combinations, for files whose parameters and header disagree.
+    layouts.push_back({from_params.data_start_block, from_header.analog_per_frame,
+                       from_params.data_start_from, from_header.analog_from});
+    layouts.push_back({from_header.data_start_block, from_params.analog_per_frame,
+                       from_header.data_start_from, from_params.analog_from});
   }
+  layouts.push_back(from_header);
   if (!std::isfinite(rate) || !(rate > 0.0))
     fail_at(source_name, 20, fmt::format("expected a positive frame rate, found {}", rate));
   if (!std::isfinite(scale) || scale == 0.0)
     fail_at(source_name, 12,
             fmt::format("expected a non-zero finite point scale, found {}", scale));
-  if (data_start_block < 2)
-    fail_at(source_name, 16,
-            fmt::format("expected a data start block >= 2, found {}", data_start_block));
   const double mm = unit_mm(units, source_name, units_offset, options, warnings);
 
   const bool float_storage = scale < 0.0;
   const std::size_t word = float_storage ? 4 : 2;
-  const std::size_t frame_bytes = (points * 4 + header.analog_per_frame) * word;
-  const std::size_t data_offset = (data_start_block - 1) * kBlock;
-  if (data_offset > bytes.size()) {
+  auto frame_bytes_of = [&](const Layout& l) { return (points * 4 + l.analog_per_frame) * word; };
+  auto whole_frames = [&](const Layout& l) -> std::size_t {
+    const std::size_t offset = (l.data_start_block - 1) * kBlock;
+    const std::size_t frame_bytes = frame_bytes_of(l);
+    if (frame_bytes == 0) return frames;
+    return std::min(frames, (bytes.size() - offset) / frame_bytes);
+  };
+  auto usable = [&](const Layout& l) {
+    return l.data_start_block >= 2 && (l.data_start_block - 1) * kBlock <= bytes.size();
+  };
+  const Layout& primary = layouts.front();
+  // The standard's reading unless the file contradicts it: where the parameters and the header
+  // disagree, the first reading under which the file holds all its frames, else the first that
+  // points inside the file at all.
+  const Layout* layout = nullptr;
+  for (const Layout& l : layouts) {
+    if (!layout && usable(l) && whole_frames(l) == frames) layout = &l;
+  }
+  for (const Layout& l : layouts) {
+    if (!layout && usable(l)) layout = &l;
+  }
+  if (!layout) {
+    if (primary.data_start_block < 2)
+      fail_at(source_name, 16,
+              fmt::format("expected a data start block >= 2, found {}", primary.data_start_block));
     fail_at(source_name, 16,
             fmt::format("expected the point data at block {} (byte {}), but the file has {} bytes",
-                        data_start_block, data_offset, bytes.size()));
+                        primary.data_start_block, (primary.data_start_block - 1) * kBlock,
+                        bytes.size()));
   }
-  std::size_t available = frames;
-  if (frame_bytes > 0) available = std::min(frames, (bytes.size() - data_offset) / frame_bytes);
+  // What two readings disagree about, in words ("" when they agree).
+  auto disagreement = [](const Layout& a, const Layout& b) {
+    std::string what;
+    if (a.data_start_block != b.data_start_block)
+      what += fmt::format("{} says data start block {}, {} block {}", a.data_start_from,
+                          a.data_start_block, b.data_start_from, b.data_start_block);
+    if (a.analog_per_frame != b.analog_per_frame)
+      what += fmt::format("{}{} gives {} analog values a frame, {} {}", what.empty() ? "" : "; ",
+                          a.analog_from, a.analog_per_frame, b.analog_from, b.analog_per_frame);
+    return what;
+  };
+  if (layout != &primary) {
+    warnings.push_back(fmt::format(
+        "{}: the parameters and the header disagree ({}); read the layout under which the file "
+        "holds {} of its {} frames",
+        source_name, disagreement(primary, *layout), whole_frames(*layout), frames));
+  } else if (const std::string what = disagreement(primary, from_header); !what.empty()) {
+    warnings.push_back(
+        fmt::format("{}: the parameters and the header disagree ({}); read by the parameters",
+                    source_name, what));
+  }
+  const std::size_t frame_bytes = frame_bytes_of(*layout);
+  const std::size_t data_offset = (layout->data_start_block - 1) * kBlock;
+  const std::size_t available = whole_frames(*layout);
+  if (available == 0 && frames > 0) {
+    // Not a file cut short: its counts describe frames larger than what follows the data start.
+    fail_at(source_name, data_offset,
+            fmt::format("expected {} frames of {} points ({} bytes a frame) from byte {}, but the "
+                        "file holds no whole frame ({} bytes)",
+                        frames, points, frame_bytes, data_offset, bytes.size()));
+  }
   if (available < frames) {
-    issue(data_offset + available * frame_bytes,
-          fmt::format("the file holds {} whole frames, but its frame count says {}", available,
-                      frames));
+    // A file cut short: the whole frames it holds are unambiguous.
+    warnings.push_back(fmt::format(
+        "{} (byte offset {}): the file holds {} whole frames, but its frame count says {}; read "
+        "the {}",
+        source_name, data_offset + available * frame_bytes, available, frames, available));
   }
 
   MotionClip clip;
   clip.fps = rate;
-  std::set<std::string> seen;
   for (std::size_t p = 0; p < points; ++p) {
     std::string name = p < labels.size() ? labels[p] : "";
     if (name.empty()) name = fmt::format("P{}", p + 1);
-    if (!seen.insert(name).second) {
-      issue(params && params->find("POINT:LABELS") ? params->find("POINT:LABELS")->data_offset : 0,
-            fmt::format("point label '{}' repeated", name));
-      const std::string repeated = name;
-      int k = 2;
-      do {
-        name = fmt::format("{}#{}", repeated, k++);
-      } while (!seen.insert(name).second);
-    }
-    clip.point_names.push_back(name);
+    clip.point_names.push_back(std::move(name));
   }
-  if (lenient_issue) fail_at(source_name, lenient_issue->first, lenient_issue->second, true);
+  const auto repeated = make_point_names_unique(clip.point_names);
+  if (!repeated.empty()) {
+    warnings.push_back(fmt::format(
+        "{} (byte offset {}): point labels repeated in POINT:LABELS, later ones renamed: {}",
+        source_name, labels_offset, fmt::join(repeated, "; ")));
+  }
 
   const auto frames_read = static_cast<Eigen::Index>(available);
   clip.positions_mm.resize(frames_read, static_cast<Eigen::Index>(3 * points));
@@ -456,17 +572,13 @@ MotionClip parse_c3d(std::span<const std::uint8_t> bytes, const std::string& sou
         residual = in.i16(at + 6, "a point residual");
       }
       const auto col = static_cast<Eigen::Index>(3 * p);
-      if (residual < 0.0 || std::isnan(residual)) {
-        clip.positions_mm.row(f).segment<3>(col).setConstant(
-            std::numeric_limits<double>::quiet_NaN());
-        continue;
-      }
+      // A negative residual marks a gap; so does a coordinate that is not a number (NaN or
+      // infinite, as model outputs stored as points write their missing samples).
+      const bool missing = residual < 0.0 || std::isnan(residual) || !std::isfinite(xyz[0]) ||
+                           !std::isfinite(xyz[1]) || !std::isfinite(xyz[2]);
       for (int k = 0; k < 3; ++k) {
-        if (!std::isfinite(xyz[k]))
-          fail_at(source_name, at + static_cast<std::size_t>(k) * word,
-                  fmt::format("expected a finite coordinate of point '{}' in frame {}",
-                              clip.point_names[p], f + 1));
-        clip.positions_mm(f, col + k) = xyz[k] * coordinate_scale;
+        clip.positions_mm(f, col + k) =
+            missing ? std::numeric_limits<double>::quiet_NaN() : xyz[k] * coordinate_scale;
       }
     }
   }

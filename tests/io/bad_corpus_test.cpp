@@ -1,5 +1,8 @@
 // Every file of the broken-file corpus tests/data/bad/<format>/ must be refused with a
-// ParseError that names the file (issue #2 "Bad input"). New files are picked up as they appear.
+// ParseError that names the file (issue #2 "Bad input"). Every file of tests/data/warn/<format>/
+// breaks its format's standard in a way that can be read unambiguously (a file cut inside a
+// frame, repeated marker names): it must read by default, with a warning that names the file.
+// New files are picked up as they appear.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,9 +15,9 @@
 namespace duet {
 namespace {
 
-std::vector<std::filesystem::path> corpus() {
+std::vector<std::filesystem::path> corpus(const char* folder = "bad") {
   std::vector<std::filesystem::path> files;
-  const auto root = test::fixtures_dir() / "bad";
+  const auto root = test::fixtures_dir() / folder;
   if (!std::filesystem::exists(root)) return files;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
     // A good skeleton that broken AMC files need beside them (bad/amc/07.asf) is support, not
@@ -48,16 +51,31 @@ TEST_P(BadCorpus, RefusedWithParseErrorNamingTheFile) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Files, BadCorpus, ::testing::ValuesIn(corpus()),
-                         [](const auto& test_info) {
-                           std::string name = test_info.param.parent_path().filename().string() +
-                                              "_" + test_info.param.filename().string();
-                           for (char& c : name) {
-                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-                           }
-                           return name;
-                         });
+std::string test_name(const ::testing::TestParamInfo<std::filesystem::path>& test_info) {
+  std::string name =
+      test_info.param.parent_path().filename().string() + "_" + test_info.param.filename().string();
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, BadCorpus, ::testing::ValuesIn(corpus()), test_name);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(BadCorpus);
+
+class WarnCorpus : public ::testing::TestWithParam<std::filesystem::path> {};
+
+TEST_P(WarnCorpus, ReadByDefaultWithAWarningNamingTheFile) {
+  const std::filesystem::path& path = GetParam();
+  const LoadedMotion loaded = read_motion(path);
+  EXPECT_GT(loaded.clip.frames(), 0);
+  ASSERT_FALSE(loaded.warnings.empty()) << path;
+  EXPECT_NE(loaded.warnings[0].find(path.filename().string()), std::string::npos)
+      << loaded.warnings[0];
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, WarnCorpus, ::testing::ValuesIn(corpus("warn")), test_name);
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(WarnCorpus);
 
 }  // namespace
 }  // namespace duet

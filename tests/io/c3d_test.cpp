@@ -27,6 +27,7 @@ struct Spec {
   std::string units = "mm";
   bool parameters = true;
   float rate = 100.0f;
+  int param_data_start = 3;  ///< POINT:DATA_START (the data are at block 3)
 };
 
 class Writer {
@@ -105,7 +106,7 @@ std::vector<std::uint8_t> build(const Spec& s) {
   param(
       "RATE", 4, {}, [&] { w.f32(s.rate); }, 4);
   param(
-      "DATA_START", 2, {}, [&] { w.i16(3); }, 2);
+      "DATA_START", 2, {}, [&] { w.i16(s.param_data_start); }, 2);
   param(
       "FRAMES", 2, {}, [&] { w.i16(s.declared_frames); }, 2);
   param(
@@ -224,32 +225,50 @@ TEST(C3dTest, UnitsAreConvertedToMillimetres) {
   expect_points(parse_c3d(build(s), "t.c3d", {}, warnings), 4, 10.0, 1e-9);
 }
 
-TEST(C3dTest, FrameCountLargerThanDataIsLenient) {
+TEST(C3dTest, FrameCountLargerThanDataReadsTheWholeFramesWithAWarning) {
   Spec s;
   s.declared_frames = 10;
   const auto bytes = build(s);
   std::vector<std::string> warnings;
-  try {
-    parse_c3d(bytes, "t.c3d", {}, warnings);
-    FAIL() << "expected ParseError";
-  } catch (const ParseError& e) {
-    EXPECT_TRUE(e.lenient_could_read());
-    EXPECT_EQ(e.where().byte_offset, 1024 + 4 * (3 * 8 + 2 * 2));  // end of the 4 whole frames
-  }
-  ReadOptions lenient;
-  lenient.lenient = true;
-  expect_points(parse_c3d(bytes, "t.c3d", lenient, warnings), 4, 1.0, 1e-4);
+  expect_points(parse_c3d(bytes, "t.c3d", {}, warnings), 4, 1.0, 1e-4);
+  ASSERT_EQ(warnings.size(), 1u);
+  // The end of the 4 whole frames: data at block 3, frames of 3 points × 4 words + 2 analog.
+  EXPECT_NE(warnings[0].find("t.c3d (byte offset " + std::to_string(1024 + 4 * (3 * 8 + 2 * 2))),
+            std::string::npos)
+      << warnings[0];
+  EXPECT_NE(warnings[0].find("holds 4 whole frames, but its frame count says 10"),
+            std::string::npos)
+      << warnings[0];
 }
 
-TEST(C3dTest, RepeatedLabelsAreMadeUniqueLeniently) {
+TEST(C3dTest, RepeatedLabelsAreMadeUniqueByDefaultWithAWarning) {
   Spec s;
   s.labels = {"A", "A", "B"};
   std::vector<std::string> warnings;
-  EXPECT_THROW(parse_c3d(build(s), "t.c3d", {}, warnings), ParseError);
-  ReadOptions lenient;
-  lenient.lenient = true;
-  EXPECT_EQ(parse_c3d(build(s), "t.c3d", lenient, warnings).point_names,
-            (std::vector<std::string>{"A", "A#2", "B"}));
+  EXPECT_EQ(parse_c3d(build(s), "t.c3d", {}, warnings).point_names,
+            (std::vector<std::string>{"A", "A_2", "B"}));
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("t.c3d"), std::string::npos);
+  EXPECT_NE(warnings[0].find("A (2x: A_2)"), std::string::npos) << warnings[0];
+}
+
+TEST(C3dTest, DataStartParameterThatDisagreesWithTheHeaderAndTheFileIsOverruled) {
+  // POINT:DATA_START says block 5 where the header and the data say 3: from block 5 the file
+  // holds too few frames, from block 3 exactly its 4.
+  for (const Proc proc : {kIntel, kDec, kMips}) {
+    Spec s;
+    s.proc = proc;
+    s.param_data_start = 5;
+    s.frames = s.declared_frames = 40;
+    std::vector<std::string> warnings;
+    const MotionClip clip = parse_c3d(build(s), "t.c3d", {}, warnings);
+    ASSERT_EQ(clip.frames(), 40);
+    EXPECT_NEAR(clip.positions_mm(39, 3 * 2 + 1), coordinate(39, 2, 1), 1e-4);
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("POINT:DATA_START says data start block 5, the header block 3"),
+              std::string::npos)
+        << warnings[0];
+  }
 }
 
 TEST(C3dTest, WrongKeyIsRejectedAtByteOne) {

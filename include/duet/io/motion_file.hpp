@@ -20,7 +20,9 @@ inline constexpr double kCmuUnitMm = 56.444;
 struct ReadOptions {
   /// Source length unit in mm, used where the file does not say its own unit.
   std::optional<double> mm_per_unit;
-  /// Read what can be read unambiguously from a slightly wrong file, with a warning.
+  /// Read a slightly wrong file where reading it needs a guess, with a warning. What a vendor's
+  /// software writes and can be read unambiguously (repeated marker names, a file cut inside a
+  /// frame, parameters that disagree with the header) reads without it, with a warning too.
   bool lenient = false;
   /// ASF skeleton for an AMC file; default: the .asf beside it named by the subject.
   std::optional<std::filesystem::path> skeleton;
@@ -31,7 +33,8 @@ struct ReadOptions {
 };
 
 /// What a reader produced. `clip` is always set (positions in mm); `skeletal` only for BVH and
-/// AMC. `warnings` holds what lenient mode worked around (file and what was wrong), and notes
+/// AMC. `warnings` holds what the reader worked around (file, place and what was wrong: a
+/// standard broken in a way that reads unambiguously, or what lenient mode guessed), and notes
 /// such as an assumed unit; the library never prints them.
 struct LoadedMotion {
   std::string format;
