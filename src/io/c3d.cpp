@@ -243,6 +243,21 @@ std::optional<double> number(const Parameters& params, const ByteReader& in,
   }
 }
 
+/// A count parameter (POINT:USED, FRAMES, DATA_START, ANALOG:USED) as a whole number from 0 to
+/// `limit`. Integer parameters are read unsigned; a float one (some writers store FRAMES so)
+/// must hold a whole number in range, else the file cannot be read unambiguously.
+std::optional<std::size_t> count(const Parameters& params, const ByteReader& in,
+                                 const std::string& source, const std::string& name, double limit) {
+  const auto v = number(params, in, name, 0, true);
+  if (!v) return std::nullopt;
+  if (!(*v >= 0.0 && *v <= limit && *v == std::floor(*v))) {
+    fail_at(
+        source, params.find(name)->data_offset,
+        fmt::format("expected {} to be a whole number from 0 to {}, found {}", name, limit, *v));
+  }
+  return static_cast<std::size_t>(*v);
+}
+
 /// A character parameter as strings: dims[0] characters each.
 std::vector<std::string> strings(const Parameters& params, const ByteReader& in,
                                  const std::string& name) {
@@ -412,11 +427,10 @@ MotionClip parse_c3d(std::span<const std::uint8_t> bytes, const std::string& sou
   const Layout from_header{header.data_start_block, header.analog_per_frame, "the header",
                            "the header"};
   if (params) {
-    if (auto v = number(*params, in, "POINT:USED", 0, true)) points = static_cast<std::size_t>(*v);
+    if (auto v = count(*params, in, source_name, "POINT:USED", 65535)) points = *v;
     if (auto v = number(*params, in, "POINT:SCALE")) scale = *v;
     if (auto v = number(*params, in, "POINT:RATE")) rate = *v;
-    if (auto v = number(*params, in, "POINT:FRAMES", 0, true))
-      frames = static_cast<std::size_t>(std::max(0.0, *v));
+    if (auto v = count(*params, in, source_name, "POINT:FRAMES", 16777216)) frames = *v;
     labels = strings(*params, in, "POINT:LABELS");
     if (const Parameter* p = params->find("POINT:LABELS")) labels_offset = p->data_offset;
     // More than 255 labels continue in LABELS2, LABELS3, …
@@ -433,14 +447,14 @@ MotionClip parse_c3d(std::span<const std::uint8_t> bytes, const std::string& sou
                                      source_name, header.points, points));
     }
     Layout from_params = from_header;
-    if (auto v = number(*params, in, "POINT:DATA_START", 0, true)) {
-      from_params.data_start_block = static_cast<std::size_t>(*v);
+    if (auto v = count(*params, in, source_name, "POINT:DATA_START", 65535)) {
+      from_params.data_start_block = *v;
       from_params.data_start_from = "POINT:DATA_START";
     }
     // Analog words per point frame: channels × (analog rate ÷ point rate), a whole number.
-    const auto channels = number(*params, in, "ANALOG:USED", 0, true);
+    const auto channels = count(*params, in, source_name, "ANALOG:USED", 65535);
     const auto analog_rate = number(*params, in, "ANALOG:RATE");
-    if (channels && *channels == 0.0) {
+    if (channels && *channels == 0) {
       from_params.analog_per_frame = 0;
       from_params.analog_from = "ANALOG:USED";
     } else if (channels && analog_rate && std::isfinite(rate) && rate > 0.0) {
@@ -448,8 +462,7 @@ MotionClip parse_c3d(std::span<const std::uint8_t> bytes, const std::string& sou
       const double samples = std::round(ratio);
       if (std::isfinite(ratio) && samples >= 1.0 && samples <= 65535.0 &&
           std::abs(ratio - samples) < 1e-3) {
-        from_params.analog_per_frame =
-            static_cast<std::size_t>(*channels) * static_cast<std::size_t>(samples);
+        from_params.analog_per_frame = *channels * static_cast<std::size_t>(samples);
         from_params.analog_from = "ANALOG:USED × ANALOG:RATE / POINT:RATE";
       }
     }
