@@ -150,6 +150,10 @@ ModelFileContents read_model_file(const std::filesystem::path& path) {
   } catch (const nlohmann::json::parse_error& e) {
     throw ParseError(name, FileLocation{.line = line_of_offset(text, first_newline + 1 + e.byte)},
                      fmt::format("malformed JSON in model body: {}", e.what()));
+  } catch (const nlohmann::json::exception& e) {
+    // Well-formed but unrepresentable, e.g. a number beyond double's range (out_of_range 406).
+    throw ParseError(name, FileLocation{.line = line_of_offset(text, first_newline + 1)},
+                     fmt::format("malformed JSON in model body: {}", e.what()));
   }
   return contents;
 }
