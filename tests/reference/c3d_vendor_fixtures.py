@@ -238,7 +238,9 @@ def main():
                                    lambda f, p: tuple(v * 0.25 for v in mxyz(f, p)),
                                    lambda f, p: f % 50 == 0)
     def mfxyz(f, p):
-        return (1111.125 + 0.5 * f - 300.0 * p, -2222.000244140625 + 2.0 * p, 777.6251220703125 - 0.25 * f)
+        # Fractions of 2^-12 and 2^-13 leave no zero low byte in the big-endian floats.
+        return (1111.125 + 0.5 * f - 300.0 * p, -2222.000244140625 + 2.0 * p,
+                777.6251220703125 - 0.25 * f)
     write_c3d(os.path.join(DATA, "mips_float.c3d"), MIPS, points=3, labels=labels, frames=200,
               scale=-0.5, rate=60.0, coordinates=mfxyz,
               residuals=lambda f, p: 1.375 if f % 50 else -1.0, swap_last_offset=True)
