@@ -9,7 +9,10 @@
 // video or a folder of frames, by background subtraction (Horprasert by default, trained on a
 // temporal median of frames spread over the footage unless --background names background-only
 // footage). --roi keeps the silhouette inside one rectangle (one pedestrian); --follow moves that
-// rectangle with the estimate from frame to frame (follow_region.hpp).
+// rectangle with the estimate from frame to frame (follow_region.hpp). Without --init the start
+// is found from the first frames (automatic_start.hpp: the foot point on the floor, the heading
+// from the direction of motion); --start-frame K starts at frame K of the footage, --fps
+// overrides a video header's rate.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -26,6 +29,7 @@
 #include "duet/io/pose_csv.hpp"
 #include "duet/model/motion_model.hpp"
 #include "duet/render/body_renderer.hpp"
+#include "duet/track/automatic_start.hpp"
 #include "duet/track/body_tracker.hpp"
 #include "duet/track/follow_region.hpp"
 #include "duet/vision/background.hpp"
@@ -53,6 +57,8 @@ struct TrackArgs {
   std::string edges = "frame";
   int median_frames = 50;
   double fps = 30.0;
+  bool fps_given = false;  // --fps on the command line: it overrides a video's header
+  long start_frame = 0;
   long max_frames = 0;
   std::string out;
   std::string overlay;
@@ -71,7 +77,10 @@ void validate(const TrackArgs& a) {
   const int sources = !a.video.empty() + !a.frames.empty() + !a.silhouettes.empty();
   if (sources != 1) problems += "; give exactly one of --video, --frames, --silhouettes";
   check_tracker_flags(a.tracker, problems);
-  if (!(a.fps > 0.0)) problems += fmt::format("; --fps must be positive, got {}", a.fps);
+  if (!(a.fps > 0.0) || !std::isfinite(a.fps))
+    problems += fmt::format("; --fps must be positive, got {}", a.fps);
+  if (a.start_frame < 0)
+    problems += fmt::format("; --start-frame must be ≥ 0, got {}", a.start_frame);
   if (a.max_frames < 0) problems += fmt::format("; --max-frames must be ≥ 0, got {}", a.max_frames);
   if (a.median_frames < 1)
     problems += fmt::format("; --median-frames must be ≥ 1, got {}", a.median_frames);
@@ -155,6 +164,9 @@ void run(const TrackArgs& a) {
                                                  : a.silhouettes;
   FrameSource source(input);  // fails early, before training, on an unreadable input
   source.folder_fps = a.fps;
+  // The footage's rate: --fps when given (a video header can be wrong: vtest.avi's says 10 for
+  // footage shot at 7), else the video's own, else the folder default.
+  const double rate = a.fps_given || source.fps() <= 0.0 ? a.fps : source.fps();
   if (source.size() != cv::Size(camera.width, camera.height)) {
     throw DimensionError(fmt::format("frames of {} against the camera's {}×{} (width)", input,
                                      camera.width, camera.height),
@@ -177,6 +189,14 @@ void run(const TrackArgs& a) {
       throw InvalidArgument(fmt::format("track: --roi {} lies outside the image", a.roi));
   }
 
+  cv::Mat frame, mask, canvas;
+  for (long skipped = 0; skipped < a.start_frame; ++skipped) {
+    if (!source.read(frame)) {
+      throw InvalidArgument(fmt::format("track: --start-frame {} is past the end of {} ({} frames)",
+                                        a.start_frame, input, skipped));
+    }
+  }
+
   std::unique_ptr<AtomicOutputPath> overlay_path;
   cv::VideoWriter overlay;
   if (!a.overlay.empty()) {
@@ -184,42 +204,35 @@ void run(const TrackArgs& a) {
     const bool avi = fs::path(a.overlay).extension() == ".avi";
     const int fourcc = avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
                            : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-    if (!overlay.open(overlay_path->temporary().string(), fourcc, source.fps(),
+    if (!overlay.open(overlay_path->temporary().string(), fourcc, rate,
                       cv::Size(camera.width, camera.height), true)) {
       throw IoError(fmt::format("track: cannot open a video writer for {}", a.overlay));
     }
   }
 
+  const long available =
+      source.frame_count() < 0 ? -1 : std::max<long>(0, source.frame_count() - a.start_frame);
   const long total =
-      a.max_frames > 0 && (source.frame_count() < 0 || a.max_frames < source.frame_count())
-          ? a.max_frames
-          : source.frame_count();
+      a.max_frames > 0 && (available < 0 || a.max_frames < available) ? a.max_frames : available;
   std::vector<Eigen::VectorXd> poses;
   std::vector<BodyVertexMatrix> vertices;
   long evaluations = 0;
   double tracking_seconds = 0.0;
-  cv::Mat frame, mask, canvas;
   std::vector<TruncatedCone> cones;
   ProgressBar progress("track", total);
   const auto loop_start = std::chrono::steady_clock::now();
-  while ((a.max_frames == 0 || static_cast<long>(poses.size()) < a.max_frames) &&
-         source.read(frame)) {
-    silhouettes.make(frame, mask);
-    if (roi.area() > 0) mask = keep_region(mask, roi);
-    const bool frame_edges = a.edges == "frame" && a.silhouettes.empty();
-    const TrackingObservation observation = make_observation(frame_edges ? frame : cv::Mat(), mask);
-    if (poses.empty()) {
-      if (!a.init.empty()) {
-        parse_number_list(a.init, 3, v);
-        BodyState start = tracker.state_from_silhouette(observation);
-        start.x_mm = v[0];
-        start.z_mm = v[1];
-        start.heading_rad = v[2] * std::numbers::pi / 180.0;
-        tracker.initialise(start);
-      } else {
-        tracker.initialise(tracker.state_from_silhouette(observation));
-      }
-    }
+  const bool frame_edges = a.edges == "frame" && a.silhouettes.empty();
+  // Without --init the start needs the first frames' silhouettes (the direction of motion):
+  // they are held back until the start is found, then tracked in order.
+  const AutomaticStartOptions start_options;
+  const std::size_t start_window =
+      a.init.empty() ? static_cast<std::size_t>(std::ceil(start_options.window_s * rate - 1e-9)) + 1
+                     : 1;
+  std::vector<cv::Mat> held_frames;
+  std::vector<TrackingObservation> held;
+  bool started = false;
+  nlohmann::json start_json;
+  const auto track_one = [&](const cv::Mat& image, const TrackingObservation& observation) {
     const auto start = std::chrono::steady_clock::now();
     const TrackedFrame tracked = tracker.track(observation);
     tracking_seconds +=
@@ -227,24 +240,68 @@ void run(const TrackArgs& a) {
     evaluations += tracked.report.evaluations;
     poses.push_back(tracked.pose_mm);
     vertices.push_back(tracked.vertices_mm);
-    if (a.follow >= 0.0) {
+    if (a.follow >= 0.0 && started) {
       body_cones(tracked.vertices_mm, options.body_size, cones);
       roi = follow_region(renderer, cones, a.follow);
     }
     if (overlay.isOpened()) {
-      canvas = frame.clone();
+      canvas = image.clone();
       body_cones(tracked.vertices_mm, options.body_size, cones);
       draw_overlay(renderer, cones, roi, canvas);
       overlay.write(canvas);
     }
     progress.update(static_cast<long>(poses.size()));
+  };
+  const auto start_and_track_held = [&] {
+    if (!a.init.empty()) {
+      parse_number_list(a.init, 3, v);
+      BodyState start = tracker.state_from_silhouette(held.front());
+      start.x_mm = v[0];
+      start.z_mm = v[1];
+      start.heading_rad = v[2] * std::numbers::pi / 180.0;
+      tracker.initialise(start);
+    } else {
+      const AutomaticStart found = automatic_start(tracker, held, rate, start_options);
+      tracker.initialise(found.state);
+      start_json = {{"x_mm", found.state.x_mm},
+                    {"z_mm", found.state.z_mm},
+                    {"heading_deg", found.state.heading_rad * 180.0 / std::numbers::pi},
+                    {"heading_from_motion", found.heading_from_motion},
+                    {"speed_mm_s", found.speed_mm_s},
+                    {"frames_used", found.frames_used}};
+    }
+    // The region moves only from the last held frame on: the held frames were cut with the
+    // first region.
+    for (std::size_t i = 0; i < held.size(); ++i) {
+      started = i + 1 == held.size();
+      track_one(held_frames[i], held[i]);
+    }
+    held.clear();
+    held_frames.clear();
+  };
+  while ((a.max_frames == 0 || static_cast<long>(poses.size() + held.size()) < a.max_frames) &&
+         source.read(frame)) {
+    silhouettes.make(frame, mask);
+    if (roi.area() > 0) mask = keep_region(mask, roi);
+    TrackingObservation observation = make_observation(frame_edges ? frame : cv::Mat(), mask);
+    if (started) {
+      track_one(frame, observation);
+      continue;
+    }
+    held_frames.push_back(overlay.isOpened() ? frame.clone() : cv::Mat());
+    held.push_back(std::move(observation));
+    if (held.size() >= start_window) start_and_track_held();
   }
+  if (!started && !held.empty()) start_and_track_held();
   progress.finish();
   const double loop_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  if (poses.empty() && a.start_frame > 0) {
+    throw InvalidArgument(fmt::format("track: --start-frame {} is past the end of {} ({} frames)",
+                                      a.start_frame, input, a.start_frame));
+  }
   if (poses.empty()) throw InvalidArgument(fmt::format("track: {} holds no frames", input));
 
-  const double rate = source.fps() > 0.0 ? source.fps() : a.fps;
   MotionClip vertex_clip;
   for (const auto& name : body_vertex_names()) vertex_clip.point_names.emplace_back(name);
   vertex_clip.fps = rate;
@@ -275,6 +332,9 @@ void run(const TrackArgs& a) {
          {"evaluations", evaluations},
          {"layers", a.tracker.layers},
          {"particles", a.tracker.particles},
+         {"start_frame", a.start_frame},
+         {"footage_fps", rate},
+         {"start", a.init.empty() ? start_json : nlohmann::json("--init")},
          {"out", a.out},
          {"points", points_path(a.out).string()}});
   }
@@ -308,7 +368,8 @@ void setup(CLI::App& root) {
                       "first frame's region)");
   command->add_option("--init", a->init,
                       "x,z,heading: start at this ground position (mm) and heading (degrees; 0 "
-                      "faces +Z) instead of from the first silhouette");
+                      "faces +Z) instead of finding them (the first silhouettes' foot point on the "
+                      "floor, the heading from the direction of motion)");
   command->add_option("--background", a->background,
                       "background-only footage (video or folder), or 'median' (default): a "
                       "temporal median of the footage itself");
@@ -318,13 +379,22 @@ void setup(CLI::App& root) {
                       "frames spread over the footage for 'median' (default 50)");
   command->add_option("--edges", a->edges,
                       "edge map from the 'frame' (default) or the 'silhouette' boundary");
-  command->add_option("--fps", a->fps, "frame rate of a folder of images (default 30)");
+  auto* fps = command->add_option(
+      "--fps", a->fps,
+      "frame rate of the footage: a folder of images (default 30), or a video whose header is "
+      "wrong (default: the header's)");
+  command->add_option("--start-frame", a->start_frame,
+                      "start tracking at this frame of the video or folder (0 = the first; the "
+                      "outputs begin there)");
   command->add_option("--max-frames", a->max_frames, "stop after this many frames (0 = all)");
   command->add_option("--overlay", a->overlay,
                       "video of the frames with the estimated body drawn over them");
   command->add_flag("--json", a->json,
                     "print frames, fps (achieved) and evaluations_per_s as JSON");
-  command->callback([a] { run(*a); });
+  command->callback([a, fps] {
+    a->fps_given = fps->count() > 0;
+    run(*a);
+  });
 }
 
 }  // namespace

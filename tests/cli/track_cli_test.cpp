@@ -2,6 +2,7 @@
 // camera, `duet track --silhouettes` follows it, and the vertex CSV it writes is compared with
 // synth's truth. Broken inputs (a singular camera, an undecodable video) fail with a clear
 // message and leave no output behind.
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -109,6 +110,56 @@ TEST(TrackCli, FollowsSynthesisedSilhouettes) {
   EXPECT_LT(error.mean(), 150.0) << "per-frame errors " << error.transpose();
 }
 
+// No --init: the start comes from the silhouettes (foot point on the floor, heading from the
+// walk's direction); --start-frame 4 starts at the fifth frame and the outputs begin there.
+TEST(TrackCli, StartsByItselfAndAtALaterFrame) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  TempDir dir;
+  write_model(dir / "model.json");
+  write_camera(dir / "cam.json", oblique_camera());
+  std::string output;
+  ASSERT_EQ(
+      run_command(duet_command("synth --motion " + quoted(data_dir() / "cmu/18_01.bvh") +
+                               " --unit cmu --drop-first 1 --camera " + quoted(dir / "cam.json") +
+                               " --place 0,0,0 --frames 16 " + "--out " + quoted(dir / "synth")),
+                  &output),
+      0)
+      << output;
+  std::vector<std::string> warnings;
+  const MotionClip truth = read_pose_csv(dir / "synth/truth.csv", ReadOptions{}, warnings);
+  for (const long start_frame : {0L, 4L}) {
+    const fs::path out = dir / fmt::format("a{}.csv", start_frame);
+    ASSERT_EQ(
+        run_command(stdout_only(duet_command(
+                        "track --silhouettes " + quoted(dir / "synth/silhouettes") + " --camera " +
+                        quoted(dir / "cam.json") + " --model " + quoted(dir / "model.json") +
+                        " --layers 6 --particles 128 --seed 2 " +
+                        fmt::format("--start-frame {} --json --out ", start_frame) + quoted(out))),
+                    &output),
+        0)
+        << output;
+    const auto report = nlohmann::json::parse(output);
+    EXPECT_EQ(report["frames"], 16 - start_frame);
+    EXPECT_EQ(report["start_frame"], start_frame);
+    EXPECT_TRUE(report["start"]["heading_from_motion"].get<bool>()) << output;
+    const MotionClip estimate = read_pose_csv(out, ReadOptions{}, warnings);
+    ASSERT_EQ(estimate.frames(), 16 - start_frame);
+    const Eigen::VectorXd error = mean_vertex_error_mm(
+        estimate, slice_frames(truth, start_frame, truth.frames() - start_frame));
+    // 200 mm: as the known-start test's 150 mm, with room for a start found in the image (the
+    // foot point is a foot's edge, not the root). A body turned round or a lost track is above.
+    EXPECT_LT(error.mean(), 200.0) << "start frame " << start_frame << ": " << error.transpose();
+  }
+  EXPECT_NE(run_command(duet_command("track --silhouettes " + quoted(dir / "synth/silhouettes") +
+                                     " --camera " + quoted(dir / "cam.json") + " --model " +
+                                     quoted(dir / "model.json") + " --start-frame 16 --out " +
+                                     quoted(dir / "late.csv")),
+                        &output),
+            0);
+  EXPECT_THAT(output, ::testing::HasSubstr("--start-frame 16 is past the end"));
+  EXPECT_FALSE(fs::exists(dir / "late.csv"));
+}
+
 TEST(TrackCli, SingularCameraIsRejectedAndNothingIsWritten) {
   TempDir dir;
   write_text(dir / "cam.json", R"({"width": 320, "height": 240,
@@ -151,7 +202,7 @@ TEST(TrackCli, BadOptionsAreListedTogether) {
   std::string output;
   EXPECT_EQ(run_command(duet_command("track --video a.avi --frames b --camera c.json --model "
                                      "m.json --particles 1 --roi 1,2,3 --edge-weight -1 "
-                                     "--survival-rate 1.5 --out a.csv"),
+                                     "--survival-rate 1.5 --start-frame -2 --fps 0 --out a.csv"),
                         &output),
             2);
   EXPECT_THAT(output, ::testing::HasSubstr("exactly one of"));
@@ -159,6 +210,24 @@ TEST(TrackCli, BadOptionsAreListedTogether) {
   EXPECT_THAT(output, ::testing::HasSubstr("--roi"));
   EXPECT_THAT(output, ::testing::HasSubstr("--edge-weight must be finite and ≥ 0, got -1"));
   EXPECT_THAT(output, ::testing::HasSubstr("--survival-rate must be in (0, 1), got 1.5"));
+  EXPECT_THAT(output, ::testing::HasSubstr("--start-frame must be ≥ 0, got -2"));
+  EXPECT_THAT(output, ::testing::HasSubstr("--fps must be positive, got 0"));
+}
+
+TEST(EvalTrackCli, BadOptionsAreListedTogether) {
+  std::string output;
+  EXPECT_EQ(run_command(duet_command("eval track --motion a.bvh --model m.json --conditions some "
+                                     "--start guess"),
+                        &output),
+            2);
+  EXPECT_THAT(output, ::testing::HasSubstr("--conditions is standard or own, got 'some'"));
+  EXPECT_THAT(output, ::testing::HasSubstr("--start is auto or truth, got 'guess'"));
+  EXPECT_EQ(run_command(duet_command("eval track --motion a.bvh --model m.json --camera c.json "
+                                     "--noise 0.1"),
+                        &output),
+            2);
+  EXPECT_THAT(output, ::testing::HasSubstr("--camera needs --conditions own"));
+  EXPECT_THAT(output, ::testing::HasSubstr("--noise and --blur need --conditions own"));
 }
 
 }  // namespace
