@@ -1,13 +1,21 @@
 #!/usr/bin/env bash
-# Held-out tracking accuracy (issue #5, SPEC §5): trains a body-frame HMM on three CMU trials,
-# evaluates `duet eval track` on the fourth (18_01, and 19_01 the other way round) at 10 × 128,
-# 10 × 256 and 10 × 512, clean and with 2 % silhouette flip noise, seeds 1–3. Per-frame CSV and PNG plots
-# land in $OUT/plots-<setting>/. Needs `duet train hmm --frame body` (the tracker's prior must
-# be in the body frame). Usage: scripts/eval-track.sh [BUILD_DIR] [OUT_DIR]
+# Held-out tracking accuracy (SPEC §5): trains a body-frame HMM on three CMU trials and runs
+# `duet eval track` on the fourth (18_01, and 19_01 the other way round) under the standard
+# conditions (bodies other than the tracker's: stature, limb lengths and cone radii seeded per
+# row; oblique, side-on near-horizontal, high and rear views; 2 % silhouette noise; the
+# tracker's own body as one row), started from the frames themselves (no true first pose), at
+# 10 × 256, seeds 1..SEEDS. Then the thesis's setting for comparison: the tracker's own body,
+# the default camera, the true first frame (--conditions own --start truth).
+# Needs `duet train hmm --frame body` (the tracker's prior must be in the body frame).
+# Usage: scripts/eval-track.sh [BUILD_DIR] [OUT_DIR]; FRAMES=N tracks the first N frames of
+# each trial (0 = all), SEEDS=K seeds (default 3), PARTICLES=N (default 256).
 set -euo pipefail
 build=${1:-build}
 out=${2:-/tmp/duet-eval-track}
 data=${DUET_DATA:-../shared/data}
+frames=${FRAMES:-0}
+seeds=${SEEDS:-3}
+particles=${PARTICLES:-256}
 duet="$build/duet"
 mkdir -p "$out"
 
@@ -28,38 +36,41 @@ train "$out/not19.json" 18_01 22_14 23_14
 for held in 18_01:not18 19_01:not19; do
   trial=${held%%:*}
   model=${held##*:}
-  for particles in 128 256 512; do
-    for noise in 0 0.02; do
-     for seed in 1 2 3; do
-      tag="$trial-10x$particles-noise$noise-seed$seed"
+  for seed in $(seq 1 "$seeds"); do
+    for setting in standard:auto own:truth; do
+      conditions=${setting%%:*}
+      start=${setting##*:}
+      tag="$trial-$conditions-$start-10x$particles-seed$seed"
       # --drop-first 1 drops the BVH T-pose (frame 0 after resampling to the model's 30 fps).
       "$duet" eval track --motion "$data/cmu/$trial.bvh" --unit cmu --drop-first 1 \
-        --model "$out/$model.json" --layers 10 --particles "$particles" --noise "$noise" \
-        --seed "$seed" --json --plot "$out/plots-$tag" >"$out/$tag.json"
-      # Mean and median, then where the error comes from (README "Tracking accuracy"): the
-      # floor no search can beat, the pelvis's error, the pose's error with the pelvis aligned.
-      python3 - "$out/$tag.json" "$tag" <<'EOF'
-import json, sys
-j = json.load(open(sys.argv[1]))
-m = j["motions"][0]
-print(f"{sys.argv[2]}: mean {j['mean_error_mm']:.1f} median {j['median_error_mm']:.1f} mm; "
-      f"floor {m['floor_error_mm']:.1f}, root {m['root_error_mm']:.1f}, "
-      f"pose {m['pose_error_mm']:.1f} mm; the energy prefers the estimate to the floor in "
-      f"{m['frames_energy_prefers_estimate']}/{m['frames']} frames")
-EOF
-     done
+        --model "$out/$model.json" --layers 10 --particles "$particles" --seed "$seed" \
+        --frames "$frames" --conditions "$conditions" --start "$start" --json \
+        --plot "$out/plots-$tag" >"$out/$tag.json"
     done
   done
 done
 
-# The mean over the three seeds of every setting: one seed's figure moves by ±20 mm.
-python3 - "$out" <<'EOF'
+# Per condition: the mean over trials and seeds of the error and its split (README "Tracking
+# accuracy"): the floor no search can beat, the pelvis's error, the pose's with the pelvis
+# aligned.
+python3 - "$out" <<'PY'
 import glob, json, os, re, statistics, sys
-by = {}
+rows = {}
 for path in sorted(glob.glob(os.path.join(sys.argv[1], "*-seed*.json"))):
-    setting = re.sub(r"-seed\d+\.json$", "", os.path.basename(path))
-    by.setdefault(setting, []).append(json.load(open(path))["mean_error_mm"])
-for setting, values in by.items():
-    print(f"{setting}: mean over {len(values)} seeds {statistics.mean(values):.1f} mm "
-          f"(seeds: {', '.join(f'{v:.0f}' for v in values)})")
-EOF
+    tag = os.path.basename(path)
+    trial, conditions, start = tag.split("-")[:3]
+    for c in json.load(open(path))["conditions"]:
+        key = (f"{c['name']} ({start} start)")
+        r = rows.setdefault(key, {"error": [], "floor": [], "root": [], "pose": [], "trials": {}})
+        r["error"].append(c["mean_error_mm"])
+        r["floor"].append(c["floor_error_mm"])
+        r["root"].append(c["root_error_mm"])
+        r["pose"].append(c["pose_error_mm"])
+        r["trials"].setdefault(trial, []).append(c["mean_error_mm"])
+print("| condition | mean error | floor | root | pose | per trial |")
+print("|---|---|---|---|---|---|")
+for key, r in rows.items():
+    per = ", ".join(f"{t}: {statistics.mean(v):.0f}" for t, v in r["trials"].items())
+    print(f"| {key} | {statistics.mean(r['error']):.1f} mm | {statistics.mean(r['floor']):.1f} | "
+          f"{statistics.mean(r['root']):.1f} | {statistics.mean(r['pose']):.1f} | {per} |")
+PY

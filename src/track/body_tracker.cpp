@@ -465,6 +465,65 @@ BodyState BodyTracker::state_from_pose(
   return state;
 }
 
+BodyState BodyTracker::fit_state(const BodyVertexMatrix& target_mm, const BodyState& initial,
+                                 int iterations) const {
+  if (initial.coefficients.size() != model_.eigenspace.dims()) {
+    throw DimensionError("initial state coefficients", model_.eigenspace.dims(),
+                         initial.coefficients.size());
+  }
+  std::vector<int> used;
+  for (int v = 0; v < kBodyVertexCount; ++v) {
+    if (vertex_present_[static_cast<std::size_t>(v)] && target_mm.col(v).allFinite())
+      used.push_back(v);
+  }
+  if (used.size() < 3) throw NumericalError("fit state: fewer than 3 vertices to fit");
+  const Eigen::Index n = static_cast<Eigen::Index>(used.size());
+  const Eigen::Index k = model_.eigenspace.dims();
+  Eigen::MatrixXd basis(3 * n, k);
+  Eigen::VectorXd mean(3 * n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    basis.middleRows(3 * i, 3) = vertex_basis_.middleRows(3 * used[static_cast<std::size_t>(i)], 3);
+    mean.segment<3>(3 * i) = vertex_mean_.segment<3>(3 * used[static_cast<std::size_t>(i)]);
+  }
+  const auto solver = basis.colPivHouseholderQr();
+  BodyState state = initial;
+  Eigen::VectorXd body(3 * n);
+  for (int it = 0; it < iterations; ++it) {
+    // Coefficients for the current placement: the target in the body frame, then linear.
+    const Eigen::Matrix3d r = rotation_about_y(state.heading_rad);
+    const Eigen::Vector3d t(state.x_mm, state.height_mm, state.z_mm);
+    for (Eigen::Index i = 0; i < n; ++i)
+      body.segment<3>(3 * i) =
+          r.transpose() * (target_mm.col(used[static_cast<std::size_t>(i)]) - t);
+    state.coefficients = solver.solve(body - mean);
+    // Placement for these coefficients: the turn about +Y that best maps the model's (x, z) onto
+    // the target's after centring, then the translation between the centroids.
+    const Eigen::VectorXd model_flat = mean + basis * state.coefficients;
+    Eigen::Vector3d model_centre = Eigen::Vector3d::Zero();
+    Eigen::Vector3d target_centre = Eigen::Vector3d::Zero();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      model_centre += model_flat.segment<3>(3 * i) / static_cast<double>(n);
+      target_centre += target_mm.col(used[static_cast<std::size_t>(i)]) / static_cast<double>(n);
+    }
+    double dot = 0.0;
+    double cross = 0.0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d q = model_flat.segment<3>(3 * i) - model_centre;
+      const Eigen::Vector3d p = target_mm.col(used[static_cast<std::size_t>(i)]) - target_centre;
+      dot += p.x() * q.x() + p.z() * q.z();
+      cross += p.x() * q.z() - p.z() * q.x();
+    }
+    state.heading_rad = std::atan2(cross, dot);
+    const Eigen::Vector3d shift =
+        target_centre - rotation_about_y(state.heading_rad) * model_centre;
+    state.x_mm = shift.x();
+    state.height_mm = shift.y();
+    state.z_mm = shift.z();
+  }
+  state.hmm_state = particle_model_->most_likely_state(state.coefficients);
+  return state;
+}
+
 BodyState BodyTracker::state_from_silhouette(const TrackingObservation& observation) const {
   cv::Mat mask;
   cv::threshold(observation.silhouette, mask, 0.5, 255, cv::THRESH_BINARY);

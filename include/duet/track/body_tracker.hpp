@@ -117,6 +117,13 @@ class BodyTracker {
   /// The state whose pose is nearest to a world pose (projection onto the eigenspace after
   /// removing its ground position and heading) — for starting from a known first frame.
   BodyState state_from_pose(const Eigen::Ref<const Eigen::VectorXd>& world_pose_mm) const;
+  /// The state whose vertices are nearest (least squares over the vertices present in both) to
+  /// `target_mm` (world mm, NaN columns skipped): alternately the coefficients for a fixed
+  /// placement (linear) and the ground position, height and heading for fixed coefficients (a
+  /// rotation about +Y and a translation, Procrustes), `iterations` times from `initial`. For
+  /// a body the model was not built with, where state_from_pose has no pose vector to project.
+  BodyState fit_state(const BodyVertexMatrix& target_mm, const BodyState& initial,
+                      int iterations = 8) const;
 
   /// Runs the annealed search on one frame.
   TrackedFrame track(const TrackingObservation& observation);
