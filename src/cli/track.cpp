@@ -219,6 +219,7 @@ void run(const TrackArgs& a) {
   long evaluations = 0;
   double tracking_seconds = 0.0;
   std::vector<TruncatedCone> cones;
+  BodySize size;
   ProgressBar progress("track", total);
   const auto loop_start = std::chrono::steady_clock::now();
   const bool frame_edges = a.edges == "frame" && a.silhouettes.empty();
@@ -241,12 +242,12 @@ void run(const TrackArgs& a) {
     poses.push_back(tracked.pose_mm);
     vertices.push_back(tracked.vertices_mm);
     if (a.follow >= 0.0 && started) {
-      body_cones(tracked.vertices_mm, options.body_size, cones);
+      body_cones(tracked.vertices_mm, tracker.scaled_body_size(tracked.state.scale, size), cones);
       roi = follow_region(renderer, cones, a.follow);
     }
     if (overlay.isOpened()) {
       canvas = image.clone();
-      body_cones(tracked.vertices_mm, options.body_size, cones);
+      body_cones(tracked.vertices_mm, tracker.scaled_body_size(tracked.state.scale, size), cones);
       draw_overlay(renderer, cones, roi, canvas);
       overlay.write(canvas);
     }
@@ -267,6 +268,7 @@ void run(const TrackArgs& a) {
                     {"z_mm", found.state.z_mm},
                     {"heading_deg", found.state.heading_rad * 180.0 / std::numbers::pi},
                     {"heading_from_motion", found.heading_from_motion},
+                    {"scale", found.state.scale},
                     {"speed_mm_s", found.speed_mm_s},
                     {"frames_used", found.frames_used}};
     }

@@ -42,6 +42,11 @@ void add_tracker_flags(CLI::App* command, TrackerFlags& flags) {
       "--ground-weight", t.ground_weight,
       fmt::format("weight of keeping the lowest foot at its first-frame height (default {})",
                   t.ground_weight));
+  command->add_option(
+      "--scale-sigma", t.sigma_scale,
+      fmt::format("diffusion of the person's size (x the model's) per frame, 0 = hold the start's "
+                  "(default {})",
+                  t.sigma_scale));
   command->add_option("--survival-rate", t.annealing.survival_rate,
                       fmt::format("annealing survival rate alpha in (0, 1) (default {})",
                                   t.annealing.survival_rate));
@@ -58,8 +63,8 @@ void check_tracker_flags(const TrackerFlags& flags, std::string& problems) {
   for (const auto& [flag, value] :
        {std::pair{"--edge-weight", t.edge_weight}, std::pair{"--region-weight", t.region_weight},
         std::pair{"--coverage-weight", t.coverage_weight},
-        std::pair{"--prior-weight", t.prior_weight},
-        std::pair{"--ground-weight", t.ground_weight}}) {
+        std::pair{"--prior-weight", t.prior_weight}, std::pair{"--ground-weight", t.ground_weight},
+        std::pair{"--scale-sigma", t.sigma_scale}}) {
     if (!(value >= 0.0) || !std::isfinite(value))
       problems += fmt::format("; {} must be finite and ≥ 0, got {}", flag, value);
   }

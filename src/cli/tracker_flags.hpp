@@ -21,7 +21,8 @@ struct TrackerFlags {
 };
 
 /// --layers, --particles, --threads, --seed, and --edge-weight, --region-weight,
-/// --coverage-weight, --prior-weight, --prior-pull, --survival-rate.
+/// --coverage-weight, --prior-weight, --prior-pull, --ground-weight, --scale-sigma,
+/// --survival-rate.
 void add_tracker_flags(CLI::App* command, TrackerFlags& flags);
 /// Appends "; …" for every setting out of range.
 void check_tracker_flags(const TrackerFlags& flags, std::string& problems);

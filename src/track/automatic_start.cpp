@@ -185,6 +185,14 @@ AutomaticStart automatic_start(const BodyTracker& tracker,
       s.heading_rad = heading;
       s.coefficients = emission.state(j).mean();
       s.hmm_state = static_cast<int>(j);
+      if (options.estimate_scale) {
+        const double head =
+            tracker.world_vertices(s).col(static_cast<int>(BodyVertex::HeadTop)).y();
+        if (head > 0.0 && std::isfinite(head)) {
+          s.scale = std::clamp(out.first_foot.top_height_mm / head, tracker.options().min_scale,
+                               tracker.options().max_scale);
+        }
+      }
       const double e = tracker.energy(s, *first);
       if (e < best_energy) {
         best_energy = e;

@@ -17,7 +17,7 @@
 namespace duet {
 namespace {
 
-constexpr int kStateHeader = 4;  // x, z, height, heading; then the PCA coefficients
+constexpr int kStateHeader = 5;  // x, z, height, heading, scale; then the PCA coefficients
 
 double wrap_angle(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
 
@@ -68,7 +68,7 @@ bool inside_projected(const ProjectedCone& c, const Eigen::Vector2d& p) {
 
 Eigen::VectorXd to_vector(const BodyState& s) {
   Eigen::VectorXd x(kStateHeader + s.coefficients.size());
-  x << s.x_mm, s.z_mm, s.height_mm, s.heading_rad, s.coefficients;
+  x << s.x_mm, s.z_mm, s.height_mm, s.heading_rad, s.scale, s.coefficients;
   return x;
 }
 
@@ -78,6 +78,7 @@ BodyState to_state(const Particle& p) {
   s.z_mm = p.x[1];
   s.height_mm = p.x[2];
   s.heading_rad = p.x[3];
+  s.scale = p.x[4];
   s.coefficients = p.x.tail(p.x.size() - kStateHeader);
   s.hmm_state = p.label;
   return s;
@@ -116,12 +117,16 @@ void BodyTrackerOptions::validate() const {
        {std::pair{"edge weight", edge_weight}, std::pair{"region weight", region_weight},
         std::pair{"prior weight", prior_weight}, std::pair{"coverage weight", coverage_weight},
         std::pair{"ground sigma", sigma_ground_mm}, std::pair{"height sigma", sigma_height_mm},
-        std::pair{"heading sigma", sigma_heading_rad},
+        std::pair{"heading sigma", sigma_heading_rad}, std::pair{"scale sigma", sigma_scale},
         std::pair{"coefficient sigma", sigma_coefficients},
         std::pair{"ground weight", ground_weight}}) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
       problems += fmt::format("; {} must be finite and ≥ 0, got {}", name, value);
     }
+  }
+  if (!(min_scale > 0.0 && min_scale <= 1.0 && max_scale >= 1.0 && std::isfinite(max_scale))) {
+    problems += fmt::format("; scale bounds must satisfy 0 < min ≤ 1 ≤ max, got [{}, {}]",
+                            min_scale, max_scale);
   }
   if (!(prior_pull >= 0.0 && prior_pull <= 1.0)) {
     problems += fmt::format("; prior pull must be in [0, 1], got {}", prior_pull);
@@ -236,6 +241,8 @@ class BodyTracker::Model final : public ParticleModel {
                std::mt19937_64& rng) const override {
     ParticleModel::diffuse(particle, sigma, rng);
     particle.x[3] = wrap_angle(particle.x[3]);
+    particle.x[4] =
+        std::clamp(particle.x[4], tracker_.options_.min_scale, tracker_.options_.max_scale);
   }
 
   Particle estimate(const std::vector<Particle>& particles,
@@ -317,7 +324,7 @@ Eigen::VectorXd BodyTracker::world_pose(const BodyState& state) const {
                          state.coefficients.size());
   }
   Eigen::VectorXd pose = model_.eigenspace.reconstruct(state.coefficients);
-  const Eigen::Matrix3d r = rotation_about_y(state.heading_rad);
+  const Eigen::Matrix3d r = state.scale * rotation_about_y(state.heading_rad);
   const Eigen::Vector3d t(state.x_mm, state.height_mm, state.z_mm);
   Eigen::Map<Eigen::Matrix3Xd> points(pose.data(), 3, pose.size() / 3);
   points = (r * points).colwise() + t;
@@ -340,7 +347,7 @@ void BodyTracker::vertices_into(const BodyState& state, BodyVertexMatrix& vertic
   Eigen::Map<Eigen::Matrix<double, 3 * kBodyVertexCount, 1>> flat(vertices.data());
   flat.noalias() = vertex_mean_;
   flat.noalias() += vertex_basis_ * state.coefficients;
-  const Eigen::Matrix3d r = rotation_about_y(state.heading_rad);
+  const Eigen::Matrix3d r = state.scale * rotation_about_y(state.heading_rad);
   const Eigen::Vector3d t(state.x_mm, state.height_mm, state.z_mm);
   vertices = (r * vertices).colwise() + t;
   for (int v = 0; v < kBodyVertexCount; ++v) {
@@ -359,9 +366,10 @@ double BodyTracker::energy_of(const BodyState& state,
   // Per-thread scratch: energy() runs concurrently on the particles of a layer.
   thread_local std::vector<TruncatedCone> cones;
   thread_local SampleWorkspace workspace;
+  thread_local BodySize size;
   BodyVertexMatrix vertices;
   vertices_into(state, vertices);
-  body_cones(vertices, options_.body_size, cones);
+  body_cones(vertices, scaled_body_size(state.scale, size), cones);
   sample_points(camera_, cones, options_.edge_samples_per_segment,
                 options_.interior_samples_per_segment, workspace);
   if (workspace.edge.empty() && workspace.interior.empty()) {
@@ -407,6 +415,17 @@ double BodyTracker::energy_of(const BodyState& state,
   return energy;
 }
 
+const BodySize& BodyTracker::scaled_body_size(double scale, BodySize& scratch) const {
+  if (scale == 1.0) return options_.body_size;
+  scratch = options_.body_size;
+  scratch.height_mm *= scale;
+  for (auto& [from, to] : scratch.radii_mm) {
+    from *= scale;
+    to *= scale;
+  }
+  return scratch;
+}
+
 double BodyTracker::lowest_foot_mm(const BodyVertexMatrix& vertices) const {
   static const std::array<int, 4> feet = [] {
     std::array<int, 4> out{};
@@ -432,7 +451,7 @@ void BodyTracker::initialise(const BodyState& start) {
   }
   Eigen::VectorXd spread = Eigen::VectorXd::Zero(particle.x.size());
   spread.head<kStateHeader>() << options_.sigma_ground_mm, options_.sigma_ground_mm,
-      options_.sigma_height_mm, options_.sigma_heading_rad;
+      options_.sigma_height_mm, options_.sigma_heading_rad, options_.sigma_scale;
   const Eigen::VectorXd& lambda = model_.eigenspace.eigenvalues();
   for (Eigen::Index i = 0; i < start.coefficients.size(); ++i) {
     spread[kStateHeader + i] = options_.sigma_coefficients * std::sqrt(std::max(lambda[i], 0.0));
@@ -485,7 +504,11 @@ BodyState BodyTracker::fit_state(const BodyVertexMatrix& target_mm, const BodySt
     basis.middleRows(3 * i, 3) = vertex_basis_.middleRows(3 * used[static_cast<std::size_t>(i)], 3);
     mean.segment<3>(3 * i) = vertex_mean_.segment<3>(3 * used[static_cast<std::size_t>(i)]);
   }
-  const auto solver = basis.colPivHouseholderQr();
+  // Unknowns (s, s·y): the body-frame target ≈ s (mean + basis y) is linear in them.
+  Eigen::MatrixXd design(3 * n, k + 1);
+  design.col(0) = mean;
+  design.rightCols(k) = basis;
+  const auto solver = design.colPivHouseholderQr();
   BodyState state = initial;
   Eigen::VectorXd body(3 * n);
   for (int it = 0; it < iterations; ++it) {
@@ -495,10 +518,12 @@ BodyState BodyTracker::fit_state(const BodyVertexMatrix& target_mm, const BodySt
     for (Eigen::Index i = 0; i < n; ++i)
       body.segment<3>(3 * i) =
           r.transpose() * (target_mm.col(used[static_cast<std::size_t>(i)]) - t);
-    state.coefficients = solver.solve(body - mean);
+    const Eigen::VectorXd solution = solver.solve(body);
+    state.scale = std::clamp(solution[0], options_.min_scale, options_.max_scale);
+    state.coefficients = solution.tail(k) / state.scale;
     // Placement for these coefficients: the turn about +Y that best maps the model's (x, z) onto
     // the target's after centring, then the translation between the centroids.
-    const Eigen::VectorXd model_flat = mean + basis * state.coefficients;
+    const Eigen::VectorXd model_flat = state.scale * (mean + basis * state.coefficients);
     Eigen::Vector3d model_centre = Eigen::Vector3d::Zero();
     Eigen::Vector3d target_centre = Eigen::Vector3d::Zero();
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -577,7 +602,7 @@ TrackedFrame BodyTracker::track(const TrackingObservation& observation) {
   particle_model_->set_observation(&observation);
   Eigen::VectorXd sigma(kStateHeader + model_.eigenspace.dims());
   sigma.head<kStateHeader>() << options_.sigma_ground_mm, options_.sigma_ground_mm,
-      options_.sigma_height_mm, options_.sigma_heading_rad;
+      options_.sigma_height_mm, options_.sigma_heading_rad, options_.sigma_scale;
   const Eigen::VectorXd& lambda = model_.eigenspace.eigenvalues();
   for (Eigen::Index i = 0; i < model_.eigenspace.dims(); ++i) {
     sigma[kStateHeader + i] = options_.sigma_coefficients * std::sqrt(std::max(lambda[i], 0.0));

@@ -200,11 +200,13 @@ TEST(TrackCli, UndecodableVideoIsAnUnreadableInput) {
 
 TEST(TrackCli, BadOptionsAreListedTogether) {
   std::string output;
-  EXPECT_EQ(run_command(duet_command("track --video a.avi --frames b --camera c.json --model "
-                                     "m.json --particles 1 --roi 1,2,3 --edge-weight -1 "
-                                     "--survival-rate 1.5 --start-frame -2 --fps 0 --out a.csv"),
-                        &output),
-            2);
+  EXPECT_EQ(
+      run_command(duet_command("track --video a.avi --frames b --camera c.json --model "
+                               "m.json --particles 1 --roi 1,2,3 --edge-weight -1 "
+                               "--survival-rate 1.5 --start-frame -2 --fps 0 --scale-sigma -1 "
+                               "--out a.csv"),
+                  &output),
+      2);
   EXPECT_THAT(output, ::testing::HasSubstr("exactly one of"));
   EXPECT_THAT(output, ::testing::HasSubstr("--particles"));
   EXPECT_THAT(output, ::testing::HasSubstr("--roi"));
@@ -212,6 +214,7 @@ TEST(TrackCli, BadOptionsAreListedTogether) {
   EXPECT_THAT(output, ::testing::HasSubstr("--survival-rate must be in (0, 1), got 1.5"));
   EXPECT_THAT(output, ::testing::HasSubstr("--start-frame must be ≥ 0, got -2"));
   EXPECT_THAT(output, ::testing::HasSubstr("--fps must be positive, got 0"));
+  EXPECT_THAT(output, ::testing::HasSubstr("--scale-sigma must be finite and ≥ 0, got -1"));
 }
 
 TEST(EvalTrackCli, BadOptionsAreListedTogether) {

@@ -143,6 +143,10 @@ TEST(AutomaticStart, FindsAWalkersPositionAndHeadingFromTheFirstFrames) {
                                     2.0 * std::numbers::pi)),
             30.0 * std::numbers::pi / 180.0);
   EXPECT_EQ(start.state.coefficients.size(), scene.model.eigenspace.dims());
+  // Rendered with the model's own body, so the size is the model's: the silhouette's top is
+  // within 2 rows (≈ 30 mm of 1.7 m at 4.3 m) of the head top, and the mean pose's head top
+  // differs from a walking frame's by a few cm: 6 %.
+  EXPECT_NEAR(start.state.scale, 1.0, 0.06);
 }
 
 // A person who stands still: the heading cannot come from motion, so it is the best of the
@@ -156,6 +160,7 @@ TEST(AutomaticStart, AStandingPersonGetsTheHeadingOfLowestEnergy) {
   const std::vector<TrackingObservation> frames(5, make_observation(cv::Mat(), mask));
   AutomaticStartOptions options;
   options.headings = 4;
+  options.estimate_scale = false;  // every candidate at the model's size, as the loop below
   const AutomaticStart start = automatic_start(tracker, frames, 10.0, options);
   EXPECT_FALSE(start.heading_from_motion);
   EXPECT_NEAR(start.speed_mm_s, 0.0, 1e-9);

@@ -154,6 +154,7 @@ TEST(BodyTrackerFitState, RecoversAStateFromItsOwnVertices) {
   truth.x_mm += 350.0;
   truth.heading_rad = 2.1;
   truth.height_mm = 30.0;
+  truth.scale = 1.12;
   BodyState start = truth;
   start.x_mm -= 200.0;
   start.z_mm += 150.0;
@@ -164,6 +165,7 @@ TEST(BodyTrackerFitState, RecoversAStateFromItsOwnVertices) {
   EXPECT_NEAR(fitted.z_mm, truth.z_mm, 0.5);
   EXPECT_NEAR(fitted.height_mm, truth.height_mm, 0.5);
   EXPECT_NEAR(fitted.heading_rad, truth.heading_rad, 1e-3);
+  EXPECT_NEAR(fitted.scale, truth.scale, 1e-3);
   EXPECT_LT((fitted.coefficients - truth.coefficients).cwiseAbs().maxCoeff(), 0.5);
 }
 

@@ -44,6 +44,10 @@ struct AutomaticStartOptions {
   /// 1–1.5 m/s; the foot point of one standing still wobbles by the swing of a leg.
   double min_speed_mm_s = 300.0;
   int headings = 8;  ///< evenly spaced headings tried when standing
+  /// The size from the silhouette: each candidate's scale is the blob's stature seen
+  /// (SilhouetteFoot::top_height_mm) over the candidate body's head-top height, kept inside the
+  /// tracker's scale bounds. false: the model's own size (scale 1).
+  bool estimate_scale = true;
   /// Throws InvalidArgument listing every problem.
   void validate() const;
 };
@@ -58,10 +62,10 @@ struct AutomaticStart {
 };
 
 /// The start for `tracker` from its first observations (at `fps` frames/s; at least one).
-/// Ground position: the fitted foot-point track at the first frame; height 0. Pose: of the HMM
-/// states' mean poses (and, when standing, of the headings), the one of lowest energy on the
-/// first frame. Throws NumericalError when no observation holds a silhouette that meets the
-/// floor, InvalidArgument for bad options or no observations.
+/// Ground position: the fitted foot-point track at the first frame; height 0. Size: as
+/// `estimate_scale`. Pose: of the HMM states' mean poses (and, when standing, of the headings),
+/// the one of lowest energy on the first frame. Throws NumericalError when no observation holds a
+/// silhouette that meets the floor, InvalidArgument for bad options or no observations.
 AutomaticStart automatic_start(const BodyTracker& tracker,
                                std::span<const TrackingObservation> first_frames, double fps,
                                const AutomaticStartOptions& options = {});

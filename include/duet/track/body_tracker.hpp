@@ -41,13 +41,16 @@ TrackingObservation make_observation(const cv::Mat& frame, const cv::Mat& silhou
                                      const ObservationOptions& options = {});
 
 /// A particle's meaning. Ground position (x, z) and height offset in mm, heading in radians
-/// about +Y (0 = facing +Z, the body frame's facing), the k PCA coefficients of the pose in the
-/// body frame, and the HMM state.
+/// about +Y (0 = facing +Z, the body frame's facing), the person's size against the model's
+/// (every body-frame length and every cone radius × `scale`: a 1.9 m person tracked with a
+/// 1.75 m model is 1.086), the k PCA coefficients of the pose in the body frame, and the HMM
+/// state.
 struct BodyState {
   double x_mm = 0.0;
   double z_mm = 0.0;
   double height_mm = 0.0;
   double heading_rad = 0.0;
+  double scale = 1.0;
   Eigen::VectorXd coefficients;
   int hmm_state = -1;
 };
@@ -85,6 +88,12 @@ struct BodyTrackerOptions {
   double sigma_ground_mm = 60.0;  ///< diffusion at the first layer
   double sigma_height_mm = 10.0;
   double sigma_heading_rad = 0.15;
+  /// (beyond SPEC) Diffusion of the size at the first layer. A person's size does not change,
+  /// but the start only guesses it from the silhouette's height, so the filter refines it
+  /// slowly; kept in [min_scale, max_scale]. 0 holds the size at the start's.
+  double sigma_scale = 0.01;
+  double min_scale = 0.7;
+  double max_scale = 1.4;
   double sigma_coefficients = 0.4;  ///< × √λ_i of each kept PCA component
   BodySize body_size = default_body_size();
   void validate() const;
@@ -144,6 +153,12 @@ class BodyTracker {
   void vertices_into(const BodyState& state, BodyVertexMatrix& vertices) const;
   double lowest_foot_mm(const BodyVertexMatrix& vertices) const;
 
+ public:
+  /// The cones' radii of a person `scale` times the model's size (options().body_size for 1;
+  /// otherwise written into `scratch`, which is returned).
+  const BodySize& scaled_body_size(double scale, BodySize& scratch) const;
+
+ private:
   Camera camera_;
   MotionModel model_;
   BodyTrackerOptions options_;
