@@ -176,6 +176,24 @@ AutomaticStart automatic_start(const BodyTracker& tracker,
           std::remainder(2.0 * std::numbers::pi * k / options.headings, 2.0 * std::numbers::pi));
   }
   const auto& emission = tracker.model().hmm.emission();
+  // One size for every candidate: the silhouette's stature over the model's tallest state
+  // (its upright stance). A per-candidate size would let a crouching state, scaled up, explain
+  // a standing person's height: size and pose trade off in one view.
+  double scale = 1.0;
+  if (options.estimate_scale) {
+    double tallest = 0.0;
+    for (Eigen::Index j = 0; j < emission.states(); ++j) {
+      BodyState upright;
+      upright.coefficients = emission.state(j).mean();
+      const double head =
+          tracker.world_vertices(upright).col(static_cast<int>(BodyVertex::HeadTop)).y();
+      if (std::isfinite(head)) tallest = std::max(tallest, head);
+    }
+    if (tallest > 0.0) {
+      scale = std::clamp(out.first_foot.top_height_mm / tallest, tracker.options().min_scale,
+                         tracker.options().max_scale);
+    }
+  }
   double best_energy = std::numeric_limits<double>::infinity();
   for (const double heading : headings) {
     for (Eigen::Index j = 0; j < emission.states(); ++j) {
@@ -185,14 +203,7 @@ AutomaticStart automatic_start(const BodyTracker& tracker,
       s.heading_rad = heading;
       s.coefficients = emission.state(j).mean();
       s.hmm_state = static_cast<int>(j);
-      if (options.estimate_scale) {
-        const double head =
-            tracker.world_vertices(s).col(static_cast<int>(BodyVertex::HeadTop)).y();
-        if (head > 0.0 && std::isfinite(head)) {
-          s.scale = std::clamp(out.first_foot.top_height_mm / head, tracker.options().min_scale,
-                               tracker.options().max_scale);
-        }
-      }
+      s.scale = scale;
       const double e = tracker.energy(s, *first);
       if (e < best_energy) {
         best_energy = e;

@@ -44,9 +44,9 @@ struct AutomaticStartOptions {
   /// 1–1.5 m/s; the foot point of one standing still wobbles by the swing of a leg.
   double min_speed_mm_s = 300.0;
   int headings = 8;  ///< evenly spaced headings tried when standing
-  /// The size from the silhouette: each candidate's scale is the blob's stature seen
-  /// (SilhouetteFoot::top_height_mm) over the candidate body's head-top height, kept inside the
-  /// tracker's scale bounds. false: the model's own size (scale 1).
+  /// The size from the silhouette: the blob's stature seen (SilhouetteFoot::top_height_mm) over
+  /// the head-top height of the model's tallest HMM state mean (its upright stance), kept
+  /// inside the tracker's scale bounds, for every candidate. false: the model's size (1).
   bool estimate_scale = true;
   /// Throws InvalidArgument listing every problem.
   void validate() const;
