@@ -181,6 +181,8 @@ void run(const EvalCombinedArgs& a) {
   synthetic.noise_flip_probability = a.noise;
   synthetic.noise_seed = a.seed;
   synthetic.max_frames = a.track_frames;
+  // The combined HMM is compared as the thesis compares it: following from the true first frame.
+  synthetic.start_from_truth = true;
 
   // Every output is made before any file is written, so a failure leaves no plots behind.
   struct PlotJob {
