@@ -90,7 +90,10 @@ std::vector<LiveFrame> LiveLoop::push(const cv::Mat& frame) {
   const TrackedFrame tracked = parts_.tracker->track(make_observation(frame, p.mask));
   p.out.a_vertices = tracked.vertices_mm;
   p.out.a_pose_mm = tracked.pose_mm;
-  body_cones(tracked.vertices_mm, parts_.a_size, p.a_cones);
+  // The person's cones at the size the tracker estimates (for the occlusion and the region).
+  BodySize scaled;
+  body_cones(tracked.vertices_mm, parts_.tracker->scaled_body_size(tracked.state.scale, scaled),
+             p.a_cones);
   next_roi_ = roi_around(p.a_cones);
   p.out.times.track_ms = ms_since(start);
 
