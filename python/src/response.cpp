@@ -42,33 +42,29 @@ struct ResponseKeywords {
 };
 
 ResponseOptions response_options(const ResponseKeywords& k, ResponseOptions options) {
-  if (k.decoder) options.decoder.kind = parse_decoder_kind(*k.decoder);
-  if (k.window) options.decoder.window = *k.window;
+  ResponseOverrides o;
+  if (k.decoder) o.decoder = parse_decoder_kind(*k.decoder);
+  o.window = k.window;
   if (k.window_start) {
-    if (*k.window_start == "prior") {
-      options.decoder.window_start = WindowStart::ModelPrior;
-    } else if (*k.window_start == "middle") {
-      options.decoder.window_start = WindowStart::Middle;
-    } else {
+    if (*k.window_start != "prior" && *k.window_start != "middle")
       throw py::value_error(
           fmt::format("window_start: 'prior' or 'middle', got '{}'", *k.window_start));
-    }
+    o.window_start = *k.window_start == "prior" ? WindowStart::ModelPrior : WindowStart::Middle;
   }
-  if (k.latency_cap) options.decoder.latency_cap = *k.latency_cap;
-  if (k.synthesis) options.synthesis = parse_synthesis_kind(*k.synthesis);
-  if (k.neighbours) options.neighbours.k = *k.neighbours;
-  if (k.lag_frames) options.neighbours.lag_frames = *k.lag_frames;
-  if (k.within_state) options.neighbours.within_state = *k.within_state;
-  if (k.trellis) options.trellis.rule = parse_trellis_rule(*k.trellis);
-  if (k.trellis_weight) options.trellis.smoothness_weight = *k.trellis_weight;
+  o.latency_cap = k.latency_cap;
+  if (k.synthesis) o.synthesis = parse_synthesis_kind(*k.synthesis);
+  o.neighbours = k.neighbours;
+  o.lag_frames = k.lag_frames;
+  o.within_state = k.within_state;
+  if (k.trellis) o.trellis = parse_trellis_rule(*k.trellis);
+  o.trellis_weight = k.trellis_weight;
   if (k.smooth.is_none()) {
-    options.smoothing.weights = {1.0};
+    o.smoothing_weights = std::vector<double>{1.0};
   } else if (!py::isinstance<py::str>(k.smooth)) {
-    options.smoothing.weights = k.smooth.cast<std::vector<double>>();
+    o.smoothing_weights = k.smooth.cast<std::vector<double>>();
   }
-  if (k.causal_smooth) options.smoothing.causal = true;
-  validate(options);
-  return options;
+  o.causal_smoothing = k.causal_smooth;
+  return with_overrides(std::move(options), o);
 }
 
 // A's clip for a response, as `duet respond` prepares its input: the model's A points in order,

@@ -258,28 +258,22 @@ std::vector<double> parse_weights(const std::string& text, std::vector<std::stri
 
 ResponseOptions to_options(const ResponseFlags& flags, ResponseOptions options,
                            std::vector<std::string>& problems) {
-  if (flags.decoder) options.decoder.kind = parse_decoder_kind(*flags.decoder);
-  if (flags.window) options.decoder.window = *flags.window;
+  ResponseOverrides o;
+  if (flags.decoder) o.decoder = parse_decoder_kind(*flags.decoder);
+  o.window = flags.window;
   if (flags.window_start)
-    options.decoder.window_start =
-        *flags.window_start == "prior" ? WindowStart::ModelPrior : WindowStart::Middle;
-  if (flags.latency_cap) {
-    if (*flags.latency_cap >= 0) {
-      options.decoder.latency_cap = *flags.latency_cap;
-    } else {
-      options.decoder.latency_cap.reset();
-    }
-  }
-  if (flags.synthesis) options.synthesis = parse_synthesis_kind(*flags.synthesis);
-  if (flags.neighbours) options.neighbours.k = *flags.neighbours;
-  if (flags.lag_frames) options.neighbours.lag_frames = *flags.lag_frames;
-  if (flags.within_state) options.neighbours.within_state = *flags.within_state;
-  if (flags.trellis) options.trellis.rule = parse_trellis_rule(*flags.trellis);
-  if (flags.trellis_weight) options.trellis.smoothness_weight = *flags.trellis_weight;
-  if (flags.smooth) options.smoothing.weights = parse_weights(*flags.smooth, problems);
-  if (flags.causal_smooth) options.smoothing.causal = true;
+    o.window_start = *flags.window_start == "prior" ? WindowStart::ModelPrior : WindowStart::Middle;
+  o.latency_cap = flags.latency_cap;
+  if (flags.synthesis) o.synthesis = parse_synthesis_kind(*flags.synthesis);
+  o.neighbours = flags.neighbours;
+  o.lag_frames = flags.lag_frames;
+  o.within_state = flags.within_state;
+  if (flags.trellis) o.trellis = parse_trellis_rule(*flags.trellis);
+  o.trellis_weight = flags.trellis_weight;
+  if (flags.smooth) o.smoothing_weights = parse_weights(*flags.smooth, problems);
+  o.causal_smoothing = flags.causal_smooth;
   try {
-    validate(options);
+    return with_overrides(std::move(options), o);
   } catch (const InvalidArgument& e) {
     problems.emplace_back(e.what());
   }

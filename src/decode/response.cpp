@@ -124,6 +124,29 @@ ResponseOptions response_options_from_json(const nlohmann::json& j, const std::s
   return o;
 }
 
+ResponseOptions with_overrides(ResponseOptions o, const ResponseOverrides& v) {
+  if (v.decoder) o.decoder.kind = *v.decoder;
+  if (v.window) o.decoder.window = *v.window;
+  if (v.window_start) o.decoder.window_start = *v.window_start;
+  if (v.latency_cap) {
+    if (*v.latency_cap >= 0) {
+      o.decoder.latency_cap = *v.latency_cap;
+    } else {
+      o.decoder.latency_cap.reset();
+    }
+  }
+  if (v.synthesis) o.synthesis = *v.synthesis;
+  if (v.neighbours) o.neighbours.k = *v.neighbours;
+  if (v.lag_frames) o.neighbours.lag_frames = *v.lag_frames;
+  if (v.within_state) o.neighbours.within_state = *v.within_state;
+  if (v.trellis) o.trellis.rule = *v.trellis;
+  if (v.trellis_weight) o.trellis.smoothness_weight = *v.trellis_weight;
+  if (v.smoothing_weights) o.smoothing.weights = *v.smoothing_weights;
+  if (v.causal_smoothing) o.smoothing.causal = true;
+  validate(o);
+  return o;
+}
+
 ResponseOptions thesis_response_options() {
   ResponseOptions o;
   o.synthesis = SynthesisKind::Trellis;

@@ -256,6 +256,33 @@ TEST(ResponseOptionsJson, RoundTripsAndRefusesBadValuesByName) {
   EXPECT_THROW(response_options_from_json({{"window", "ten"}}, "m.duet"), ParseError);
 }
 
+TEST(ResponseOverrides, ChangeOnlyWhatIsGiven) {
+  ResponseOptions base;
+  base.neighbours.k = 80;
+  base.decoder.latency_cap = 2;
+  base.smoothing.weights = {1.0, 1.0, 1.0};
+  ResponseOverrides o;
+  o.neighbours = 5;
+  o.latency_cap = -1;  // removes the cap
+  const ResponseOptions r = with_overrides(base, o);
+  EXPECT_EQ(r.neighbours.k, 5);
+  EXPECT_FALSE(r.decoder.latency_cap.has_value());
+  EXPECT_EQ(r.smoothing.weights, base.smoothing.weights);
+  EXPECT_EQ(r.decoder.kind, base.decoder.kind);
+  EXPECT_EQ(to_json(with_overrides(base, {})), to_json(base));
+  ResponseOverrides bad;
+  bad.window = 1;
+  bad.neighbours = 0;
+  try {
+    with_overrides(base, bad);
+    FAIL() << "no throw";
+  } catch (const InvalidArgument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("k must be ≥ 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("window"), std::string::npos) << m;
+  }
+}
+
 TEST(ResponseChoice, BadOptionsAreListedTogether) {
   ResponseChoiceOptions o;
   o.states = {0};

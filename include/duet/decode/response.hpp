@@ -8,6 +8,7 @@
 #include <deque>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,27 @@ void validate(const ResponseOptions& options);
 /// and throws ParseError naming `source` and the key for a wrong value.
 nlohmann::json to_json(const ResponseOptions& options);
 ResponseOptions response_options_from_json(const nlohmann::json& j, const std::string& source);
+
+/// What a caller changes of a model's recorded response (unset: kept). `latency_cap` < 0
+/// removes the cap; `smoothing_weights` {1} is no smoothing; `causal_smoothing` true makes the
+/// smoothing causal (false keeps the base's).
+struct ResponseOverrides {
+  std::optional<DecoderKind> decoder;
+  std::optional<int> window;
+  std::optional<WindowStart> window_start;
+  std::optional<int> latency_cap;
+  std::optional<SynthesisKind> synthesis;
+  std::optional<int> neighbours;
+  std::optional<int> lag_frames;
+  std::optional<bool> within_state;
+  std::optional<TrellisRule> trellis;
+  std::optional<double> trellis_weight;
+  std::optional<std::vector<double>> smoothing_weights;
+  bool causal_smoothing = false;
+};
+/// `base` with every override given applied, then validated (InvalidArgument listing every
+/// problem). The command line and the Python module both answer through it.
+ResponseOptions with_overrides(ResponseOptions base, const ResponseOverrides& overrides);
 
 /// The thesis's response (trellis synthesis, shortest-path rule, 1-2-3-2-1 smoothing): what a
 /// dual model file without recorded settings is answered with.
