@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 
+#include "cmu_walk.hpp"
 #include "duet/io/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
@@ -90,27 +91,8 @@ TEST(SilhouetteFoot, JoinsTheBrokenPiecesOfOnePerson) {
   EXPECT_EQ(foot->area_px, 4800 + 3000);
 }
 
-struct WalkScene {
-  MotionClip clip;  // CMU joints at 30 fps
-  MotionModel model;
-};
-
-WalkScene make_walk_scene() {
-  WalkScene scene;
-  ReadOptions read;
-  read.mm_per_unit = kCmuUnitMm;
-  MotionClip a = read_motion(test::data_dir() / "cmu/18_01.bvh", read).clip;
-  MotionClip b = read_motion(test::data_dir() / "cmu/19_01.bvh", read).clip;
-  a = resample(slice_frames(a, 1), 30.0);  // frame 0 is the added T-pose
-  b = resample(slice_frames(b, 1), 30.0);
-  MotionModelOptions options;
-  options.frame = PoseFrame::Body;
-  options.hmm.states = 8;
-  options.hmm.baum_welch.max_iterations = 20;
-  scene.model = train_motion_model({a, b}, options);
-  scene.clip = a;
-  return scene;
-}
+using WalkScene = test::CmuWalk;
+WalkScene make_walk_scene() { return test::cmu_walk_and_model(); }
 
 // 18_01 walks towards its partner for its first second: the start found from the rendered
 // silhouettes alone lies near the true root on the floor and faces the way the person walks.

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "cmu_walk.hpp"
 #include "duet/io/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
@@ -29,18 +30,10 @@ struct SyntheticScene {
 
 SyntheticScene make_scene() {
   SyntheticScene scene;
-  ReadOptions read;
-  read.mm_per_unit = kCmuUnitMm;
-  MotionClip a = read_motion(test::data_dir() / "cmu/18_01.bvh", read).clip;
-  MotionClip b = read_motion(test::data_dir() / "cmu/19_01.bvh", read).clip;
-  a = resample(slice_frames(a, 1), 30.0);  // frame 0 is the added T-pose
-  b = resample(slice_frames(b, 1), 30.0);
-  MotionModelOptions options;
-  options.frame = PoseFrame::Body;
-  options.hmm.states = 8;
-  options.hmm.baum_welch.max_iterations = 20;
-  scene.model = train_motion_model({a, b}, options);
-  scene.clip = a;
+  test::CmuWalk walk = test::cmu_walk_and_model();
+  scene.model = std::move(walk.model);
+  scene.clip = std::move(walk.clip);
+  const MotionClip& a = scene.clip;
   const Eigen::Vector3d root = a.point(0, a.index_of("Hips"));
   scene.camera = look_at_camera(320, 240, 300.0, root + Eigen::Vector3d(2500.0, 400.0, 3500.0),
                                 Eigen::Vector3d(root.x(), 900.0, root.z()));
