@@ -49,9 +49,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kShippedChecksums =
+constexpr const char* kShippedChecksums[] = {
 #include "data_fetch_checksums.inc"
-    ;
+};
 
 // SHA-256 by path relative to the data folder ("cmu/18_01.bvh").
 std::map<std::string, std::string> parse_sums(std::istream& in) {
@@ -70,7 +70,9 @@ std::map<std::string, std::string> parse_sums(std::istream& in) {
 
 const std::map<std::string, std::string>& known_checksums() {
   static const std::map<std::string, std::string> table = [] {
-    std::istringstream in(kShippedChecksums);
+    std::string joined;
+    for (const char* line : kShippedChecksums) (joined += line) += '\n';
+    std::istringstream in(joined);
     return parse_sums(in);
   }();
   return table;
