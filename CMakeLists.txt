@@ -60,6 +60,7 @@ duet_add_stage(vision DEPENDS io OPENCV)
 duet_add_stage(render DEPENDS vision io OPENCV)
 duet_add_stage(track DEPENDS render vision decode model io OPENCV)
 duet_add_stage(segment DEPENDS decode model io)
+duet_add_stage(pipeline DEPENDS track render vision decode model io OPENCV)
 
 add_library(duet_all INTERFACE)
 target_link_libraries(duet_all INTERFACE ${DUET_STAGE_TARGETS})
