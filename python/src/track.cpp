@@ -1,16 +1,11 @@
 // duet.track: one person's 3D pose from single-camera footage (the annealed particle filter
-// with the motion model as its prior), as `duet track` runs it.
+// with the motion model as its prior), as `duet track` runs it: one track_footage call.
 #include <fmt/format.h>
 
 #include <numbers>
-#include <opencv2/imgproc.hpp>
 
-#include "duet/io/body_model.hpp"
-#include "duet/io/error.hpp"
-#include "duet/track/body_tracker.hpp"
-#include "duet/vision/background.hpp"
+#include "duet/pipeline/footage_tracking.hpp"
 #include "duet/vision/camera.hpp"
-#include "duet/vision/video_io.hpp"
 #include "models.hpp"
 
 namespace duet::python {
@@ -27,17 +22,23 @@ py::object track(const py::object& video_arg, const py::object& camera_arg,
                  int median_frames, long max_frames, int layers, int particles, int threads,
                  std::uint64_t seed, std::optional<std::tuple<double, double, double>> init,
                  double fps, bool vertices, py::object progress) {
-  std::vector<std::string> problems;
-  if (method != "horprasert" && method != "mog2")
-    problems.push_back(fmt::format("method: 'horprasert' or 'mog2', got '{}'", method));
-  if (median_frames < 1)
-    problems.push_back(fmt::format("median_frames: must be ≥ 1, got {}", median_frames));
-  if (max_frames < 0)
-    problems.push_back(fmt::format("max_frames: must be ≥ 0, got {}", max_frames));
-  if (!(fps > 0.0)) problems.push_back(fmt::format("fps: must be > 0, got {}", fps));
-  if (!problems.empty()) throw py::value_error(fmt::format("{}", fmt::join(problems, "; ")));
+  FootageTrackingOptions options;
+  options.footage = path_string(video_arg);
+  options.silhouettes = silhouettes;
+  options.method = method;
+  options.median_frames = median_frames;
+  options.max_frames = max_frames;
+  options.fps = fps;
+  options.session.tracker.annealing.layers = layers;
+  options.session.tracker.annealing.particles = particles;
+  options.session.tracker.annealing.threads = threads;
+  options.session.tracker.annealing.seed = seed;
+  if (init)
+    options.session.start = GroundStart{std::get<0>(*init), std::get<1>(*init),
+                                        std::get<2>(*init) * std::numbers::pi / 180.0, false};
+  if (const std::vector<std::string> problems = options.problems(); !problems.empty())
+    throw py::value_error(fmt::format("{}", fmt::join(problems, "; ")));
 
-  const std::string input = path_string(video_arg);
   const std::string camera_path = path_string(camera_arg);
   const Camera camera = fs::path(camera_path).extension() == ".xml"
                             ? import_tsai_camera(camera_path)
@@ -49,92 +50,23 @@ py::object track(const py::object& video_arg, const py::object& camera_arg,
   } else {
     model = load_motion_model(path_string(model_arg));
   }
-  BodyTrackerOptions options;
-  options.annealing.layers = layers;
-  options.annealing.particles = particles;
-  options.annealing.threads = threads;
-  options.annealing.seed = seed;
-  options.validate();
 
   const bool has_progress = !progress.is_none();
-  std::vector<Eigen::VectorXd> poses;
-  std::vector<BodyVertexMatrix> vertex_frames;
-  std::vector<std::string> points;
-  double rate = fps;
+  FootageTrack tracked;
   {
     py::gil_scoped_release release;
-    FrameSource source(input);
-    source.folder_fps = fps;
-    if (source.size() != cv::Size(camera.width, camera.height)) {
-      throw DimensionError(fmt::format("frames of {} against the camera's {}×{} (width)", input,
-                                       camera.width, camera.height),
-                           camera.width, source.size().width);
-    }
-    BodyTracker tracker(camera, std::move(model), options);
-    std::unique_ptr<BackgroundSubtractor> background;
-    if (!silhouettes) {
-      if (method == "horprasert") {
-        background = std::make_unique<HorprasertBackground>();
-      } else {
-        background = std::make_unique<Mog2Background>();
-      }
-      background->train(sample_frames(input, median_frames), TrainingFrames::with_foreground);
-    }
-    const long total =
-        max_frames > 0 && (source.frame_count() < 0 || max_frames < source.frame_count())
-            ? max_frames
-            : source.frame_count();
-    cv::Mat frame, mask, grey;
-    while ((max_frames == 0 || static_cast<long>(poses.size()) < max_frames) &&
-           source.read(frame)) {
-      if (background) {
-        background->silhouette(frame, mask);
-      } else {
-        cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
-        cv::threshold(grey, mask, 127, 255, cv::THRESH_BINARY);
-      }
-      const TrackingObservation observation =
-          make_observation(silhouettes ? cv::Mat() : frame, mask);
-      if (poses.empty()) {
-        BodyState start = tracker.state_from_silhouette(observation);
-        if (init) {
-          start.x_mm = std::get<0>(*init);
-          start.z_mm = std::get<1>(*init);
-          start.heading_rad = std::get<2>(*init) * std::numbers::pi / 180.0;
-        }
-        tracker.initialise(start);
-      }
-      const TrackedFrame tracked = tracker.track(observation);
-      poses.push_back(tracked.pose_mm);
-      vertex_frames.push_back(tracked.vertices_mm);
-      {
-        py::gil_scoped_acquire gil;
-        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-        if (has_progress) progress(static_cast<long>(poses.size()), total);
-      }
-    }
-    if (poses.empty()) throw InvalidArgument(fmt::format("track: {} holds no frames", input));
-    if (source.fps() > 0.0) rate = source.fps();
-    points = tracker.model().points;
+    tracked = track_footage(camera, std::move(model), options,
+                            [&](const SessionFrame&, const FootageProgress& p) {
+                              py::gil_scoped_acquire gil;
+                              if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+                              if (has_progress) progress(p.frames_done, p.frames_expected);
+                            });
   }
-
   Clip point_clip;
-  point_clip.clip.point_names = points;
-  point_clip.clip.fps = rate;
-  point_clip.clip.positions_mm.resize(static_cast<Eigen::Index>(poses.size()),
-                                      poses.front().size());
-  Clip vertex_clip;
-  for (const auto& name : body_vertex_names()) vertex_clip.clip.point_names.emplace_back(name);
-  vertex_clip.clip.fps = rate;
-  vertex_clip.clip.positions_mm.resize(static_cast<Eigen::Index>(poses.size()),
-                                       3 * kBodyVertexCount);
-  for (std::size_t f = 0; f < poses.size(); ++f) {
-    const auto row = static_cast<Eigen::Index>(f);
-    point_clip.clip.positions_mm.row(row) = poses[f].transpose();
-    vertex_clip.clip.positions_mm.row(row) =
-        Eigen::Map<const Eigen::RowVectorXd>(vertex_frames[f].data(), 3 * kBodyVertexCount);
-  }
+  point_clip.clip = std::move(tracked.points);
   if (!vertices) return py::cast(std::move(point_clip));
+  Clip vertex_clip;
+  vertex_clip.clip = std::move(tracked.vertices);
   return py::make_tuple(std::move(point_clip), std::move(vertex_clip));
 }
 
@@ -157,8 +89,9 @@ method: background subtraction, "horprasert" or "mog2", trained on a temporal me
     median_frames frames of the footage itself.
 max_frames: stop after this many (0: all). layers, particles: the annealed particle filter's
     M x N; threads (0: all cores; results do not change), seed.
-init: (x_mm, z_mm, heading_deg) ground position and heading of the first frame (None: from the
-    first silhouette). fps: frame rate of a folder of images.
+init: (x_mm, z_mm, heading_deg) ground position and heading of the first frame (None: found
+    from the first frames as duet track finds it: the foot point on the floor, the heading from
+    the direction of motion). fps: frame rate of a folder of images.
 progress: None or progress(frames_done, total_frames) after each frame (total -1 if unknown).
 Returns a duet.Clip of the model's points (mm, world frame, the footage's fps) — what duet track
 writes as <out>.points.csv — or, with vertices=True, (that clip, the 20 body vertices' clip).

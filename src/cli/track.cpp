@@ -15,24 +15,22 @@
 // overrides a video header's rate.
 #include <fmt/format.h>
 
-#include <chrono>
-#include <cmath>
+#include <cctype>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
+#include <string_view>
+#include <utility>
 
 #include "command.hpp"
 #include "common.hpp"
 #include "duet/io/atomic_file.hpp"
-#include "duet/io/body_model.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
 #include "duet/model/motion_model.hpp"
+#include "duet/pipeline/footage_tracking.hpp"
 #include "duet/render/body_renderer.hpp"
-#include "duet/track/automatic_start.hpp"
-#include "duet/track/body_tracker.hpp"
-#include "duet/track/follow_region.hpp"
-#include "duet/vision/background.hpp"
 #include "duet/vision/camera.hpp"
 #include "duet/vision/video_io.hpp"
 #include "tracker_flags.hpp"
@@ -65,27 +63,73 @@ struct TrackArgs {
   bool json = false;
 };
 
-void validate(const TrackArgs& a) {
+// The library's option names as the flags that set them (the session's tracker settings are
+// checked with their flags by check_tracker_flags).
+std::string with_flag_names(std::string message) {
+  static const std::pair<std::string_view, std::string_view> kFlags[] = {
+      {"session: follow_margin", "--follow"},
+      {"session: region", "--roi"},
+      {"session: start", "--init"},
+      {"start_frame", "--start-frame"},
+      {"max_frames", "--max-frames"},
+      {"median_frames", "--median-frames"},
+      {"fps", "--fps"},
+      {"method", "--method"}};
+  const auto word = [&](std::size_t i) {
+    const auto c = static_cast<unsigned char>(message[i]);
+    return std::isalnum(c) || c == '_' || c == '-';
+  };
+  for (const auto& [field, flag] : kFlags) {
+    std::size_t at = 0;
+    while ((at = message.find(field, at)) != std::string::npos) {
+      const std::size_t end = at + field.size();
+      if ((at > 0 && word(at - 1)) || (end < message.size() && word(end))) {
+        at = end;
+        continue;
+      }
+      message.replace(at, field.size(), flag);
+      at += flag.size();
+    }
+  }
+  return message;
+}
+
+// The options the flags give; --roi and --init only when they parse (validate says when not).
+FootageTrackingOptions to_options(const TrackArgs& a) {
+  FootageTrackingOptions o;
+  o.footage = !a.video.empty() ? a.video : !a.frames.empty() ? a.frames : a.silhouettes;
+  o.silhouettes = !a.silhouettes.empty();
+  o.method = a.method;
+  if (a.background != "median") o.background = a.background;
+  o.median_frames = a.median_frames;
+  o.fps = a.fps;
+  o.fps_overrides_video = a.fps_given;
+  o.start_frame = a.start_frame;
+  o.max_frames = a.max_frames;
+  o.session.tracker = a.tracker.to_options();
+  o.session.edges_from_frame = a.edges == "frame";
+  if (a.follow != -1.0) o.session.follow_margin = a.follow;
+  std::vector<double> v;
+  if (!a.roi.empty() && parse_number_list(a.roi, 4, v))
+    o.session.region = cv::Rect(static_cast<int>(v[0]), static_cast<int>(v[1]),
+                                static_cast<int>(v[2]), static_cast<int>(v[3]));
+  if (!a.init.empty() && parse_number_list(a.init, 3, v))
+    o.session.start = GroundStart{v[0], v[1], v[2] * std::numbers::pi / 180.0, false};
+  return o;
+}
+
+void validate(const TrackArgs& a, const FootageTrackingOptions& options) {
   std::string problems;
   const int sources = !a.video.empty() + !a.frames.empty() + !a.silhouettes.empty();
   if (sources != 1) problems += "; give exactly one of --video, --frames, --silhouettes";
   check_tracker_flags(a.tracker, problems);
-  if (!(a.fps > 0.0) || !std::isfinite(a.fps))
-    problems += fmt::format("; --fps must be positive, got {}", a.fps);
-  if (a.start_frame < 0)
-    problems += fmt::format("; --start-frame must be ≥ 0, got {}", a.start_frame);
-  if (a.max_frames < 0) problems += fmt::format("; --max-frames must be ≥ 0, got {}", a.max_frames);
-  if (a.median_frames < 1)
-    problems += fmt::format("; --median-frames must be ≥ 1, got {}", a.median_frames);
+  for (const std::string& p : options.problems())
+    if (!p.starts_with("session: tracker:")) problems += "; " + with_flag_names(p);
   std::vector<double> v;
-  if (a.follow != -1.0 && !(a.follow >= 0.0 && a.follow <= 10.0))
-    problems += fmt::format("; --follow wants a margin in [0, 10], got {}", a.follow);
   if (!a.roi.empty() && (!parse_number_list(a.roi, 4, v) || v[2] <= 0 || v[3] <= 0))
     problems += fmt::format("; --roi wants x,y,w,h in pixels (w, h > 0), got '{}'", a.roi);
   if (!a.init.empty() && !parse_number_list(a.init, 3, v))
     problems += fmt::format("; --init wants x,z,heading (mm, mm, degrees), got '{}'", a.init);
-  if (a.method != "horprasert" && a.method != "mog2")
-    problems += fmt::format("; --method is horprasert or mog2, got '{}'", a.method);
   if (a.edges != "frame" && a.edges != "silhouette")
     problems += fmt::format("; --edges is frame or silhouette, got '{}'", a.edges);
   if (!a.overlay.empty() && !is_video_path(a.overlay))
@@ -100,38 +144,8 @@ fs::path points_path(const fs::path& out) {
   return out.parent_path() / (out.stem().string() + ".points.csv");
 }
 
-// Silhouettes from background subtraction, or read from white-on-black images.
-class SilhouetteMaker {
- public:
-  explicit SilhouetteMaker(const TrackArgs& a) {
-    if (!a.silhouettes.empty()) return;
-    if (a.method == "horprasert") {
-      model_ = std::make_unique<HorprasertBackground>();
-    } else {
-      model_ = std::make_unique<Mog2Background>();
-    }
-    const std::string& footage = a.video.empty() ? a.frames : a.video;
-    if (a.background == "median") {
-      model_->train(sample_frames(footage, a.median_frames), TrainingFrames::with_foreground);
-    } else {
-      model_->train(sample_frames(a.background, 200), TrainingFrames::background_only);
-    }
-  }
-  void make(const cv::Mat& frame, cv::Mat& mask) {
-    if (model_ == nullptr) {
-      cv::cvtColor(frame, grey_, cv::COLOR_BGR2GRAY);
-      cv::threshold(grey_, mask, 127, 255, cv::THRESH_BINARY);
-    } else {
-      model_->silhouette(frame, mask);
-    }
-  }
-
- private:
-  std::unique_ptr<BackgroundSubtractor> model_;
-  cv::Mat grey_;
-};
-
-// The estimated body over a frame: the silhouette tinted (alpha 0.45) and outlined.
+// The estimated body over a frame: the silhouette tinted (alpha 0.45) and outlined, and the
+// region the next frame's silhouette is kept in.
 void draw_overlay(const BodyRenderer& renderer, const std::vector<TruncatedCone>& cones,
                   const cv::Rect& roi, cv::Mat& canvas) {
   const cv::Mat mask = renderer.silhouette(cones);
@@ -146,189 +160,74 @@ void draw_overlay(const BodyRenderer& renderer, const std::vector<TruncatedCone>
 }
 
 void run(const TrackArgs& a) {
-  validate(a);
+  const FootageTrackingOptions options = to_options(a);
+  validate(a, options);
   // A Tsai XML calibration (the PETS 2009 files) is imported; anything else is a camera file.
   const Camera camera = fs::path(a.camera).extension() == ".xml" ? import_tsai_camera(a.camera)
                                                                  : read_camera(a.camera);
   duet::validate(camera, fmt::format("camera {}", a.camera));
   MotionModel model = load_motion_model(a.model);
-  const std::string& input = !a.video.empty()    ? a.video
-                             : !a.frames.empty() ? a.frames
-                                                 : a.silhouettes;
-  FrameSource source(input);  // fails early, before training, on an unreadable input
-  source.folder_fps = a.fps;
-  // The footage's rate: --fps when given (a video header can be wrong: vtest.avi's says 10 for
-  // footage shot at 7), else the video's own, else the folder default.
-  const double rate = a.fps_given || source.fps() <= 0.0 ? a.fps : source.fps();
-  if (source.size() != cv::Size(camera.width, camera.height)) {
-    throw DimensionError(fmt::format("frames of {} against the camera's {}×{} (width)", input,
-                                     camera.width, camera.height),
-                         camera.width, source.size().width);
-  }
 
-  BodyTrackerOptions options = a.tracker.to_options();
-  BodyTracker tracker(camera, std::move(model), options);
   const BodyRenderer renderer(camera);
-  SilhouetteMaker silhouettes(a);
-
-  cv::Rect roi;
-  std::vector<double> v;
-  if (!a.roi.empty()) {
-    parse_number_list(a.roi, 4, v);
-    roi = cv::Rect(static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]),
-                   static_cast<int>(v[3])) &
-          cv::Rect(0, 0, camera.width, camera.height);
-    if (roi.area() == 0)
-      throw InvalidArgument(fmt::format("track: --roi {} lies outside the image", a.roi));
-  }
-
-  cv::Mat frame, mask, canvas;
-  for (long skipped = 0; skipped < a.start_frame; ++skipped) {
-    if (!source.read(frame)) {
-      throw InvalidArgument(fmt::format("track: --start-frame {} is past the end of {} ({} frames)",
-                                        a.start_frame, input, skipped));
-    }
-  }
-
   std::unique_ptr<AtomicOutputPath> overlay_path;
   cv::VideoWriter overlay;
-  if (!a.overlay.empty()) {
-    overlay_path = std::make_unique<AtomicOutputPath>(a.overlay);
-    const bool avi = fs::path(a.overlay).extension() == ".avi";
-    const int fourcc = avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
-                           : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-    if (!overlay.open(overlay_path->temporary().string(), fourcc, rate,
-                      cv::Size(camera.width, camera.height), true)) {
-      throw IoError(fmt::format("track: cannot open a video writer for {}", a.overlay));
-    }
-  }
-
-  const long available =
-      source.frame_count() < 0 ? -1 : std::max<long>(0, source.frame_count() - a.start_frame);
-  const long total =
-      a.max_frames > 0 && (available < 0 || a.max_frames < available) ? a.max_frames : available;
-  std::vector<Eigen::VectorXd> poses;
-  std::vector<BodyVertexMatrix> vertices;
-  long evaluations = 0;
-  double tracking_seconds = 0.0;
-  std::vector<TruncatedCone> cones;
-  BodySize size;
-  ProgressBar progress("track", total);
-  const auto loop_start = std::chrono::steady_clock::now();
-  const bool frame_edges = a.edges == "frame" && a.silhouettes.empty();
-  // Without --init the start needs the first frames' silhouettes (the direction of motion):
-  // they are held back until the start is found, then tracked in order.
-  const AutomaticStartOptions start_options;
-  const std::size_t start_window =
-      a.init.empty() ? static_cast<std::size_t>(std::ceil(start_options.window_s * rate - 1e-9)) + 1
-                     : 1;
-  std::vector<cv::Mat> held_frames;
-  std::vector<TrackingObservation> held;
-  bool started = false;
-  nlohmann::json start_json;
-  const auto track_one = [&](const cv::Mat& image, const TrackingObservation& observation) {
-    const auto start = std::chrono::steady_clock::now();
-    const TrackedFrame tracked = tracker.track(observation);
-    tracking_seconds +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    evaluations += tracked.report.evaluations;
-    poses.push_back(tracked.pose_mm);
-    vertices.push_back(tracked.vertices_mm);
-    if (a.follow >= 0.0 && started) {
-      body_cones(tracked.vertices_mm, tracker.scaled_body_size(tracked.state.scale, size), cones);
-      roi = follow_region(renderer, cones, a.follow);
-    }
-    if (overlay.isOpened()) {
-      canvas = image.clone();
-      body_cones(tracked.vertices_mm, tracker.scaled_body_size(tracked.state.scale, size), cones);
-      draw_overlay(renderer, cones, roi, canvas);
+  cv::Mat canvas;
+  std::optional<ProgressBar> progress;
+  const auto on_frame = [&](const SessionFrame& f, const FootageProgress& p) {
+    if (!progress) progress.emplace("track", p.frames_expected);
+    if (!a.overlay.empty()) {
+      if (!overlay.isOpened()) {
+        overlay_path = std::make_unique<AtomicOutputPath>(a.overlay);
+        const bool avi = fs::path(a.overlay).extension() == ".avi";
+        const int fourcc = avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
+                               : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+        if (!overlay.open(overlay_path->temporary().string(), fourcc, p.fps,
+                          cv::Size(camera.width, camera.height), true))
+          throw IoError(fmt::format("track: cannot open a video writer for {}", a.overlay));
+      }
+      canvas = f.image.clone();
+      draw_overlay(renderer, f.cones, f.next_region, canvas);
       overlay.write(canvas);
     }
-    progress.update(static_cast<long>(poses.size()));
+    progress->update(p.frames_done);
   };
-  const auto start_and_track_held = [&] {
-    if (!a.init.empty()) {
-      parse_number_list(a.init, 3, v);
-      BodyState start = tracker.state_from_silhouette(held.front());
-      start.x_mm = v[0];
-      start.z_mm = v[1];
-      start.heading_rad = v[2] * std::numbers::pi / 180.0;
-      tracker.initialise(start);
-    } else {
-      const AutomaticStart found = automatic_start(tracker, held, rate, start_options);
-      tracker.initialise(found.state);
-      start_json = {{"x_mm", found.state.x_mm},
-                    {"z_mm", found.state.z_mm},
-                    {"heading_deg", found.state.heading_rad * 180.0 / std::numbers::pi},
-                    {"heading_from_motion", found.heading_from_motion},
-                    {"scale", found.state.scale},
-                    {"speed_mm_s", found.speed_mm_s},
-                    {"frames_used", found.frames_used}};
-    }
-    // The region moves only from the last held frame on: the held frames were cut with the
-    // first region.
-    for (std::size_t i = 0; i < held.size(); ++i) {
-      started = i + 1 == held.size();
-      track_one(held_frames[i], held[i]);
-    }
-    held.clear();
-    held_frames.clear();
-  };
-  while ((a.max_frames == 0 || static_cast<long>(poses.size() + held.size()) < a.max_frames) &&
-         source.read(frame)) {
-    silhouettes.make(frame, mask);
-    if (roi.area() > 0) mask = keep_region(mask, roi);
-    TrackingObservation observation = make_observation(frame_edges ? frame : cv::Mat(), mask);
-    if (started) {
-      track_one(frame, observation);
-      continue;
-    }
-    held_frames.push_back(overlay.isOpened() ? frame.clone() : cv::Mat());
-    held.push_back(std::move(observation));
-    if (held.size() >= start_window) start_and_track_held();
+  FootageTrack track;
+  try {
+    track = track_footage(camera, std::move(model), options, on_frame);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(with_flag_names(e.what()));
   }
-  if (!started && !held.empty()) start_and_track_held();
-  progress.finish();
-  const double loop_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
-  if (poses.empty() && a.start_frame > 0) {
-    throw InvalidArgument(fmt::format("track: --start-frame {} is past the end of {} ({} frames)",
-                                      a.start_frame, input, a.start_frame));
-  }
-  if (poses.empty()) throw InvalidArgument(fmt::format("track: {} holds no frames", input));
+  if (progress) progress->finish();
 
-  MotionClip vertex_clip;
-  for (const auto& name : body_vertex_names()) vertex_clip.point_names.emplace_back(name);
-  vertex_clip.fps = rate;
-  vertex_clip.positions_mm.resize(static_cast<Eigen::Index>(poses.size()), 3 * kBodyVertexCount);
-  MotionClip point_clip;
-  point_clip.point_names = tracker.model().points;
-  point_clip.fps = rate;
-  point_clip.positions_mm.resize(static_cast<Eigen::Index>(poses.size()), poses.front().size());
-  for (std::size_t f = 0; f < poses.size(); ++f) {
-    const auto row = static_cast<Eigen::Index>(f);
-    vertex_clip.positions_mm.row(row) =
-        Eigen::Map<const Eigen::RowVectorXd>(vertices[f].data(), 3 * kBodyVertexCount);
-    point_clip.positions_mm.row(row) = poses[f].transpose();
-  }
-  write_pose_csv(points_path(a.out), point_clip);
-  write_pose_csv(a.out, vertex_clip);
+  write_pose_csv(points_path(a.out), track.points);
+  write_pose_csv(a.out, track.vertices);
   if (overlay.isOpened()) {
     overlay.release();
     overlay_path->commit();
   }
   if (a.json) {
-    const double frames = static_cast<double>(poses.size());
+    nlohmann::json start_json;
+    if (const auto& found = track.automatic_start)
+      start_json = {{"x_mm", found->state.x_mm},
+                    {"z_mm", found->state.z_mm},
+                    {"heading_deg", found->state.heading_rad * 180.0 / std::numbers::pi},
+                    {"heading_from_motion", found->heading_from_motion},
+                    {"scale", found->state.scale},
+                    {"speed_mm_s", found->speed_mm_s},
+                    {"frames_used", found->frames_used}};
+    const double frames = static_cast<double>(track.points.frames());
+    const double tracking_seconds = track.tracking_seconds;
     print_json(
-        {{"frames", poses.size()},
-         {"fps", loop_seconds > 0.0 ? frames / loop_seconds : 0.0},
+        {{"frames", track.points.frames()},
+         {"fps", track.loop_seconds > 0.0 ? frames / track.loop_seconds : 0.0},
          {"tracking_fps", tracking_seconds > 0.0 ? frames / tracking_seconds : 0.0},
-         {"evaluations_per_s", tracking_seconds > 0.0 ? evaluations / tracking_seconds : 0.0},
-         {"evaluations", evaluations},
+         {"evaluations_per_s",
+          tracking_seconds > 0.0 ? static_cast<double>(track.evaluations) / tracking_seconds : 0.0},
+         {"evaluations", track.evaluations},
          {"layers", a.tracker.layers},
          {"particles", a.tracker.particles},
          {"start_frame", a.start_frame},
-         {"footage_fps", rate},
+         {"footage_fps", track.fps},
          {"start", a.init.empty() ? start_json : nlohmann::json("--init")},
          {"out", a.out},
          {"points", points_path(a.out).string()}});

@@ -1,0 +1,172 @@
+// track_footage over a folder of rendered silhouettes: the same poses as a TrackingSession fed
+// the same frames by hand, a callback per frame in order, outputs that begin at start_frame and
+// stop at max_frames, a start frame past the end refused, and every bad option named.
+#include "duet/pipeline/footage_tracking.hpp"
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "../track/cmu_walk.hpp"
+#include "duet/io/body_model.hpp"
+#include "duet/io/error.hpp"
+#include "duet/render/body_renderer.hpp"
+#include "duet/vision/camera_rig.hpp"
+#include "test_support.hpp"
+
+namespace duet {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Footage {
+  MotionModel model;
+  Camera camera;
+  std::vector<cv::Mat> frames;
+};
+
+// `frames` silhouettes of the CMU walk written as PNG files into `folder`.
+Footage write_footage(const fs::path& folder, int frames) {
+  Footage footage;
+  test::CmuWalk walk = test::cmu_walk_and_model();
+  footage.model = std::move(walk.model);
+  const MotionClip& a = walk.clip;
+  const Eigen::Vector3d root = a.point(0, a.index_of("Hips"));
+  footage.camera = look_at_camera(320, 240, 300.0, root + Eigen::Vector3d(2500.0, 400.0, 3500.0),
+                                  Eigen::Vector3d(root.x(), 900.0, root.z()));
+  const MotionClip truth = body_vertices(a, *find_vertex_mapping(a.point_names));
+  const BodyRenderer renderer(footage.camera);
+  fs::create_directories(folder);
+  for (int f = 0; f < frames; ++f) {
+    footage.frames.push_back(
+        renderer.silhouette(body_cones(body_vertex_matrix(truth, f), default_body_size())));
+    cv::imwrite((folder / fmt::format("{:04}.png", f)).string(), footage.frames.back());
+  }
+  return footage;
+}
+
+FootageTrackingOptions silhouette_options(const fs::path& folder) {
+  FootageTrackingOptions options;
+  options.footage = folder;
+  options.silhouettes = true;
+  options.session.tracker.annealing.layers = 3;
+  options.session.tracker.annealing.particles = 32;
+  options.session.tracker.annealing.seed = 5;
+  options.session.start = GroundStart{};
+  options.session.follow_margin = 0.35;
+  return options;
+}
+
+TEST(TrackFootage, IsATrackingSessionOverTheFrames) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  test::TempDir dir;
+  const Footage footage = write_footage(dir / "sil", 6);
+  FootageTrackingOptions options = silhouette_options(dir / "sil");
+  options.fps = 25.0;
+  std::vector<long> done, expected;
+  const FootageTrack track = track_footage(footage.camera, footage.model, options,
+                                           [&](const SessionFrame& f, const FootageProgress& p) {
+                                             EXPECT_EQ(f.frame + 1, p.frames_done);
+                                             EXPECT_EQ(p.fps, 25.0);
+                                             done.push_back(p.frames_done);
+                                             expected.push_back(p.frames_expected);
+                                           });
+  EXPECT_EQ(done, (std::vector<long>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(expected, std::vector<long>(6, 6));
+  ASSERT_EQ(track.points.frames(), 6);
+  ASSERT_EQ(track.vertices.frames(), 6);
+  EXPECT_EQ(track.points.point_names, footage.model.points);
+  EXPECT_EQ(track.vertices.points(), kBodyVertexCount);
+  EXPECT_EQ(track.points.fps, 25.0);
+  EXPECT_EQ(track.evaluations, 6 * 3 * 32);
+  EXPECT_FALSE(track.automatic_start.has_value());
+
+  // By hand: the same frames into a session of the same options give the same poses, bit for
+  // bit (silhouette frames: edges from the silhouette).
+  TrackingSessionOptions session_options = options.session;
+  session_options.fps = 25.0;
+  session_options.edges_from_frame = false;
+  TrackingSession session(footage.camera, footage.model, nullptr, session_options);
+  for (std::size_t f = 0; f < footage.frames.size(); ++f) {
+    const std::vector<SessionFrame> out = session.push(footage.frames[f]);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].tracked.pose_mm.transpose(),
+              track.points.positions_mm.row(static_cast<Eigen::Index>(f)));
+  }
+}
+
+TEST(TrackFootage, StartFrameAndMaxFramesCutTheOutputs) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  test::TempDir dir;
+  const Footage footage = write_footage(dir / "sil", 6);
+  FootageTrackingOptions options = silhouette_options(dir / "sil");
+  options.start_frame = 2;
+  options.max_frames = 3;
+  long last_expected = 0;
+  const FootageTrack track = track_footage(
+      footage.camera, footage.model, options,
+      [&](const SessionFrame&, const FootageProgress& p) { last_expected = p.frames_expected; });
+  EXPECT_EQ(track.points.frames(), 3);
+  EXPECT_EQ(last_expected, 3);
+  // From frame 2 on: the same as footage whose first frame is frame 2.
+  test::TempDir later;
+  for (int f = 2; f < 5; ++f)
+    cv::imwrite((later / fmt::format("{:04}.png", f)).string(),
+                footage.frames[static_cast<std::size_t>(f)]);
+  FootageTrackingOptions from_two = silhouette_options(later.path());
+  const FootageTrack again = track_footage(footage.camera, footage.model, from_two);
+  EXPECT_EQ(again.points.positions_mm, track.points.positions_mm);
+
+  options.start_frame = 6;
+  try {
+    track_footage(footage.camera, footage.model, options);
+    FAIL() << "a start frame past the end was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("start_frame 6 is past the end"));
+  }
+  options.start_frame = 0;
+  const Camera wide = look_at_camera(640, 480, 300.0, Eigen::Vector3d(0.0, 1500.0, 4000.0),
+                                     Eigen::Vector3d(0.0, 900.0, 0.0));
+  EXPECT_THROW(track_footage(wide, footage.model, options), DimensionError);
+}
+
+TEST(FootageTrackingOptions, ValidateReportsEveryBadField) {
+  FootageTrackingOptions o;
+  o.footage = "video.avi";
+  EXPECT_TRUE(o.problems().empty());
+  o.method = "magic";
+  o.median_frames = 0;
+  o.background_frames = 0;
+  o.fps = 0.0;
+  o.start_frame = -2;
+  o.max_frames = -1;
+  o.session.follow_margin = -1.0;
+  o.session.fps = 0.0;  // set from the footage: not checked
+  using ::testing::StartsWith;
+  const std::vector<std::string> problems = o.problems();
+  EXPECT_THAT(problems,
+              ::testing::ElementsAre(StartsWith("method is horprasert or mog2, got 'magic'"),
+                                     StartsWith("median_frames must be ≥ 1, got 0"),
+                                     StartsWith("background_frames must be ≥ 1, got 0"),
+                                     StartsWith("fps must be positive, got 0"),
+                                     StartsWith("start_frame must be ≥ 0, got -2"),
+                                     StartsWith("max_frames must be ≥ 0, got -1"),
+                                     StartsWith("session: follow_margin must be in [0, 10]")));
+  try {
+    o.validate();
+    FAIL() << "validate() accepted bad options";
+  } catch (const InvalidArgument& e) {
+    for (const std::string& p : problems) EXPECT_THAT(e.what(), ::testing::HasSubstr(p));
+  }
+  FootageTrackingOptions none;
+  EXPECT_THAT(none.problems(), ::testing::ElementsAre(StartsWith("footage must name")));
+  none.footage = "frames";
+  none.silhouettes = true;
+  none.method = "ignored for silhouettes";
+  EXPECT_TRUE(none.problems().empty());
+}
+
+}  // namespace
+}  // namespace duet
