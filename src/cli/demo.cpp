@@ -29,12 +29,12 @@
 #include "duet/io/error.hpp"
 #include "duet/io/motion_file.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/pipeline/live_loop.hpp"
 #include "duet/render/body_renderer.hpp"
 #include "duet/track/tracking_evaluation.hpp"
 #include "duet/vision/camera.hpp"
 #include "duet/vision/camera_rig.hpp"
 #include "duet/vision/video_io.hpp"
-#include "live_loop.hpp"
 #include "motion_export.hpp"
 #include "report_page.hpp"
 #include "response_common.hpp"
@@ -287,39 +287,32 @@ void run(const DemoArgs& args) {
 
   // 3. The live loop on the decoded footage.
   step(3, "live loop: track A, answer with B (windowed decoder, streaming), composite");
-  LiveLoopParts parts;
-  parts.camera = camera;
-  BodyTrackerOptions tracker_options;
+  LiveLoopOptions live;
+  BodyTrackerOptions& tracker_options = live.tracking.tracker;
   tracker_options.annealing.layers = config.layers;
   tracker_options.annealing.particles = config.particles;
   tracker_options.annealing.threads = args.threads;
   tracker_options.annealing.seed = args.seed;
   tracker_options.body_size = size;
-  parts.tracker = std::make_unique<BodyTracker>(camera, track_model, tracker_options);
-  parts.dual = &dual;
+  // A starts where the footage placed them, found among the street's other pedestrians.
+  live.tracking.start =
+      GroundStart{spot.x(), spot.z(), heading_deg * std::numbers::pi / 180.0, true};
   ResponseFlags response_flags;
   response_flags.decoder = "windowed";
   response_flags.window = config.window;
-  parts.response = to_options(response_flags, recorded_response_options(dual), problems);
+  live.response = to_options(response_flags, recorded_response_options(dual), problems);
   throw_if_problems(problems);
-  parts.background = street_background(vtest);
-  parts.scene_from_model = scene_from_model;
-  parts.compositor.shading.colour = cv::Vec3b(200, 130, 60);  // B: a blue figure (BGR)
-  parts.a_size = size;
-  parts.b_size = size;
-  LiveLoop loop(std::move(parts));
+  live.scene_from_model = scene_from_model;
+  live.compositor.shading.colour = cv::Vec3b(200, 130, 60);  // B: a blue figure (BGR)
+  live.b_size = size;
+  LiveLoop loop(camera, track_model, street_background(vtest), dual, std::move(live));
 
   FrameSource source(footage);
   VideoOutput composite(out / "composite.mp4", kFps, cv::Size(camera.width, camera.height));
   std::vector<LiveFrame> done;
   cv::Mat frame;
   ProgressBar progress("live", static_cast<long>(test_frames));
-  bool first = true;
   while (static_cast<Eigen::Index>(done.size()) < test_frames && source.read(frame)) {
-    if (first) {
-      loop.initialise(frame, spot.x(), spot.z(), heading_deg * std::numbers::pi / 180.0);
-      first = false;
-    }
     for (auto& f : loop.push(frame)) done.push_back(std::move(f));
     progress.update(static_cast<long>(done.size()));
   }
