@@ -9,11 +9,10 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "../track/cmu_walk.hpp"
 #include "duet/io/body_model.hpp"
 #include "duet/io/error.hpp"
-#include "duet/render/body_renderer.hpp"
 #include "duet/vision/camera_rig.hpp"
+#include "rendered_walk.hpp"
 #include "test_support.hpp"
 
 namespace duet {
@@ -21,31 +20,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Footage {
-  MotionModel model;
-  Camera camera;
-  std::vector<cv::Mat> frames;
-};
-
-// `frames` silhouettes of the CMU walk written as PNG files into `folder`.
-Footage write_footage(const fs::path& folder, int frames) {
-  Footage footage;
-  test::CmuWalk walk = test::cmu_walk_and_model();
-  footage.model = std::move(walk.model);
-  const MotionClip& a = walk.clip;
-  const Eigen::Vector3d root = a.point(0, a.index_of("Hips"));
-  footage.camera = look_at_camera(320, 240, 300.0, root + Eigen::Vector3d(2500.0, 400.0, 3500.0),
-                                  Eigen::Vector3d(root.x(), 900.0, root.z()));
-  const MotionClip truth = body_vertices(a, *find_vertex_mapping(a.point_names));
-  const BodyRenderer renderer(footage.camera);
-  fs::create_directories(folder);
-  for (int f = 0; f < frames; ++f) {
-    footage.frames.push_back(
-        renderer.silhouette(body_cones(body_vertex_matrix(truth, f), default_body_size())));
-    cv::imwrite((folder / fmt::format("{:04}.png", f)).string(), footage.frames.back());
+// The rendered walk's first 6 silhouettes as PNG files in a folder.
+class TrackFootage : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(test::data_dir() / "cmu/18_01.bvh"))
+      GTEST_SKIP() << "real data not found: " << test::data_dir() / "cmu/18_01.bvh";
+    walk_ = test::rendered_walk(6);
+    for (std::size_t f = 0; f < walk_.frames.size(); ++f)
+      cv::imwrite((dir_ / fmt::format("{:04}.png", f)).string(), walk_.frames[f]);
   }
-  return footage;
-}
+  test::TempDir dir_;
+  test::RenderedWalk walk_;
+};
 
 FootageTrackingOptions silhouette_options(const fs::path& folder) {
   FootageTrackingOptions options;
@@ -59,14 +46,11 @@ FootageTrackingOptions silhouette_options(const fs::path& folder) {
   return options;
 }
 
-TEST(TrackFootage, IsATrackingSessionOverTheFrames) {
-  DUET_REQUIRE_DATA("cmu/18_01.bvh");
-  test::TempDir dir;
-  const Footage footage = write_footage(dir / "sil", 6);
-  FootageTrackingOptions options = silhouette_options(dir / "sil");
+TEST_F(TrackFootage, IsATrackingSessionOverTheFrames) {
+  FootageTrackingOptions options = silhouette_options(dir_.path());
   options.fps = 25.0;
   std::vector<long> done, expected;
-  const FootageTrack track = track_footage(footage.camera, footage.model, options,
+  const FootageTrack track = track_footage(walk_.camera, walk_.model, options,
                                            [&](const SessionFrame& f, const FootageProgress& p) {
                                              EXPECT_EQ(f.frame + 1, p.frames_done);
                                              EXPECT_EQ(p.fps, 25.0);
@@ -77,7 +61,7 @@ TEST(TrackFootage, IsATrackingSessionOverTheFrames) {
   EXPECT_EQ(expected, std::vector<long>(6, 6));
   ASSERT_EQ(track.points.frames(), 6);
   ASSERT_EQ(track.vertices.frames(), 6);
-  EXPECT_EQ(track.points.point_names, footage.model.points);
+  EXPECT_EQ(track.points.point_names, walk_.model.points);
   EXPECT_EQ(track.vertices.points(), kBodyVertexCount);
   EXPECT_EQ(track.points.fps, 25.0);
   EXPECT_EQ(track.evaluations, 6 * 3 * 32);
@@ -88,25 +72,22 @@ TEST(TrackFootage, IsATrackingSessionOverTheFrames) {
   TrackingSessionOptions session_options = options.session;
   session_options.fps = 25.0;
   session_options.edges_from_frame = false;
-  TrackingSession session(footage.camera, footage.model, nullptr, session_options);
-  for (std::size_t f = 0; f < footage.frames.size(); ++f) {
-    const std::vector<SessionFrame> out = session.push(footage.frames[f]);
+  TrackingSession session(walk_.camera, walk_.model, nullptr, session_options);
+  for (std::size_t f = 0; f < walk_.frames.size(); ++f) {
+    const std::vector<SessionFrame> out = session.push(walk_.frames[f]);
     ASSERT_EQ(out.size(), 1u);
     EXPECT_EQ(out[0].tracked.pose_mm.transpose(),
               track.points.positions_mm.row(static_cast<Eigen::Index>(f)));
   }
 }
 
-TEST(TrackFootage, StartFrameAndMaxFramesCutTheOutputs) {
-  DUET_REQUIRE_DATA("cmu/18_01.bvh");
-  test::TempDir dir;
-  const Footage footage = write_footage(dir / "sil", 6);
-  FootageTrackingOptions options = silhouette_options(dir / "sil");
+TEST_F(TrackFootage, StartFrameAndMaxFramesCutTheOutputs) {
+  FootageTrackingOptions options = silhouette_options(dir_.path());
   options.start_frame = 2;
   options.max_frames = 3;
   long last_expected = 0;
   const FootageTrack track = track_footage(
-      footage.camera, footage.model, options,
+      walk_.camera, walk_.model, options,
       [&](const SessionFrame&, const FootageProgress& p) { last_expected = p.frames_expected; });
   EXPECT_EQ(track.points.frames(), 3);
   EXPECT_EQ(last_expected, 3);
@@ -114,14 +95,14 @@ TEST(TrackFootage, StartFrameAndMaxFramesCutTheOutputs) {
   test::TempDir later;
   for (int f = 2; f < 5; ++f)
     cv::imwrite((later / fmt::format("{:04}.png", f)).string(),
-                footage.frames[static_cast<std::size_t>(f)]);
+                walk_.frames[static_cast<std::size_t>(f)]);
   FootageTrackingOptions from_two = silhouette_options(later.path());
-  const FootageTrack again = track_footage(footage.camera, footage.model, from_two);
+  const FootageTrack again = track_footage(walk_.camera, walk_.model, from_two);
   EXPECT_EQ(again.points.positions_mm, track.points.positions_mm);
 
   options.start_frame = 6;
   try {
-    track_footage(footage.camera, footage.model, options);
+    track_footage(walk_.camera, walk_.model, options);
     FAIL() << "a start frame past the end was accepted";
   } catch (const InvalidArgument& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("start_frame 6 is past the end"));
@@ -129,7 +110,7 @@ TEST(TrackFootage, StartFrameAndMaxFramesCutTheOutputs) {
   options.start_frame = 0;
   const Camera wide = look_at_camera(640, 480, 300.0, Eigen::Vector3d(0.0, 1500.0, 4000.0),
                                      Eigen::Vector3d(0.0, 900.0, 0.0));
-  EXPECT_THROW(track_footage(wide, footage.model, options), DimensionError);
+  EXPECT_THROW(track_footage(wide, walk_.model, options), DimensionError);
 }
 
 TEST(FootageTrackingOptions, ValidateReportsEveryBadField) {

@@ -11,12 +11,9 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
-#include "../track/cmu_walk.hpp"
-#include "duet/io/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
-#include "duet/render/body_renderer.hpp"
-#include "duet/vision/camera_rig.hpp"
+#include "rendered_walk.hpp"
 #include "test_support.hpp"
 
 namespace duet {
@@ -31,28 +28,21 @@ struct LiveScene {
 
 LiveScene make_live_scene(int frames) {
   LiveScene scene;
-  test::CmuWalk walk = test::cmu_walk_and_model();
+  test::RenderedWalk walk = test::rendered_walk(frames);
   scene.track_model = std::move(walk.model);
+  scene.camera = walk.camera;
   SceneTransform beside;
   beside.translation_mm = Eigen::Vector3d(800.0, 0.0, 0.0);
-  const MotionClip b = transformed(walk.clip, beside);
   const Eigen::Index n = std::min<Eigen::Index>(90, walk.clip.frames());
   DualHmmOptions dual_options;
   dual_options.hmm.states = 3;
   dual_options.hmm.baum_welch.max_iterations = 5;
-  scene.dual = DualHmm::train({TrainingPair{slice_frames(walk.clip, 0, n), slice_frames(b, 0, n)}},
+  scene.dual = DualHmm::train({TrainingPair{slice_frames(walk.clip, 0, n),
+                                            slice_frames(transformed(walk.clip, beside), 0, n)}},
                               dual_options);
-
-  const MotionClip& a = walk.clip;
-  const Eigen::Vector3d root = a.point(0, a.index_of("Hips"));
-  scene.camera = look_at_camera(320, 240, 300.0, root + Eigen::Vector3d(2500.0, 400.0, 3500.0),
-                                Eigen::Vector3d(root.x(), 900.0, root.z()));
-  const MotionClip truth = body_vertices(a, *find_vertex_mapping(a.point_names));
-  const BodyRenderer renderer(scene.camera);
-  for (int f = 0; f < frames; ++f) {
+  for (const cv::Mat& mask : walk.frames) {
     cv::Mat bgr;
-    cv::cvtColor(renderer.silhouette(body_cones(body_vertex_matrix(truth, f), default_body_size())),
-                 bgr, cv::COLOR_GRAY2BGR);
+    cv::cvtColor(mask, bgr, cv::COLOR_GRAY2BGR);
     scene.frames.push_back(bgr);
   }
   return scene;

@@ -12,46 +12,17 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
-#include "../track/cmu_walk.hpp"
-#include "duet/io/body_model.hpp"
 #include "duet/io/error.hpp"
-#include "duet/render/body_renderer.hpp"
-#include "duet/vision/camera_rig.hpp"
+#include "rendered_walk.hpp"
 #include "test_support.hpp"
 
 namespace duet {
 namespace {
 
-struct Scene {
-  MotionModel model;
-  Camera camera;
-  MotionClip truth;             // the 20 body vertices, 30 fps
-  Eigen::Vector3d root_mm;      // the pelvis at frame 0
-  std::vector<cv::Mat> frames;  // white-on-black silhouettes, CV_8U
-  std::vector<cv::Rect> boxes;  // each silhouette's bounding box
-};
+using Scene = test::RenderedWalk;
 
-// The person's true silhouettes; `distractor` (when not empty) is drawn into every frame as
-// another person's blob.
 Scene make_scene(int frames, const cv::Rect& distractor = {}) {
-  Scene scene;
-  test::CmuWalk walk = test::cmu_walk_and_model();
-  scene.model = std::move(walk.model);
-  const MotionClip& a = walk.clip;
-  const Eigen::Vector3d root = a.point(0, a.index_of("Hips"));
-  scene.root_mm = root;
-  scene.camera = look_at_camera(320, 240, 300.0, root + Eigen::Vector3d(2500.0, 400.0, 3500.0),
-                                Eigen::Vector3d(root.x(), 900.0, root.z()));
-  scene.truth = body_vertices(a, *find_vertex_mapping(a.point_names));
-  const BodyRenderer renderer(scene.camera);
-  for (int f = 0; f < frames; ++f) {
-    cv::Mat mask =
-        renderer.silhouette(body_cones(body_vertex_matrix(scene.truth, f), default_body_size()));
-    scene.boxes.push_back(cv::boundingRect(mask));
-    if (distractor.area() > 0) mask(distractor).setTo(255);
-    scene.frames.push_back(mask);
-  }
-  return scene;
+  return test::rendered_walk(frames, distractor);
 }
 
 double mean_vertex_error_mm(const BodyVertexMatrix& estimate, const BodyVertexMatrix& truth) {
