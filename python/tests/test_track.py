@@ -1,5 +1,6 @@
 """duet.track against duet track: the same silhouettes, camera, model and seed give the same
-poses; a progress callback sees every frame."""
+poses, with a given start and with the start found from the first frames; a progress callback
+sees every frame."""
 
 import json
 
@@ -60,6 +61,15 @@ def test_track_equals_duet_track(tmp_path, run_duet):
                        silhouettes=True, layers=4, particles=64, seed=2, init=(0.0, 0.0, 0.0),
                        max_frames=3)
     np.testing.assert_array_equal(again.positions, points.positions[:3])
+    # Without init both find the start from the first frames (the same library call).
+    run_duet("track", "--silhouettes", silhouettes, "--camera", tmp_path / "cam.json", "--model",
+             tmp_path / "model.json", "--layers", "4", "--particles", "64", "--seed", "2",
+             "--out", tmp_path / "auto.csv")
+    found = duet.track(silhouettes, tmp_path / "cam.json", loaded, silhouettes=True, layers=4,
+                       particles=64, seed=2)
+    duet.write_motion(tmp_path / "py_auto.points.csv", found)
+    assert (tmp_path / "py_auto.points.csv").read_bytes() == \
+        (tmp_path / "auto.points.csv").read_bytes()
 
 
 def test_track_rejects_bad_options_and_files(tmp_path):
