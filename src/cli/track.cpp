@@ -1,6 +1,7 @@
 // `duet track (--video V | --frames DIR | --silhouettes DIR) --camera cam.json --model HMM
 // --out A_FILE …`: follows one person's 3D pose through single-camera footage with the annealed
-// particle filter and the HMM prior (SPEC §5, issue #5).
+// particle filter and the HMM prior (SPEC §5): the flags as FootageTrackingOptions, one
+// track_footage call (pipeline/footage_tracking.hpp), the overlay drawn from its callback.
 //
 // Outputs: A_FILE is pose CSV of the 20 body vertices (body_vertex_names(), NaN where the
 // model's mapping lacks one); beside it, A_FILE's stem + ".points.csv" holds the model's full
@@ -32,7 +33,6 @@
 #include "duet/pipeline/footage_tracking.hpp"
 #include "duet/render/body_renderer.hpp"
 #include "duet/vision/camera.hpp"
-#include "duet/vision/video_io.hpp"
 #include "tracker_flags.hpp"
 
 namespace duet::cli {
