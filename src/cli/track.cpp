@@ -40,6 +40,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The library's defaults, so the command's are the same.
+const FootageTrackingOptions kDefaults;
+
 struct TrackArgs {
   std::string video;
   std::string frames;
@@ -51,10 +54,10 @@ struct TrackArgs {
   double follow = -1.0;  // < 0: off
   std::string init;
   std::string background = "median";
-  std::string method = "horprasert";
+  std::string method = kDefaults.method;
   std::string edges = "frame";
-  int median_frames = 50;
-  double fps = 30.0;
+  int median_frames = kDefaults.median_frames;
+  double fps = kDefaults.fps;
   bool fps_given = false;  // --fps on the command line: it overrides a video's header
   long start_frame = 0;
   long max_frames = 0;
