@@ -10,6 +10,9 @@ endif()
 option(DUET_BUILD_TESTS "Build the GoogleTest suites" ${DUET_TOP_LEVEL})
 option(DUET_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${DUET_TOP_LEVEL})
 option(DUET_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+# The fuzzers' sanitizers. Long local runs may use "undefined" alone: without AddressSanitizer a
+# fuzzer runs several times as many inputs a second (README, "Fuzzing").
+set(DUET_FUZZ_SANITIZERS "address,undefined" CACHE STRING "sanitizers of the libFuzzer targets")
 option(DUET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DUET_WERROR "Treat warnings as errors" ON)
 # The Python module (python/): skipped, with a message, where no interpreter with pybind11 and
