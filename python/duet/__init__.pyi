@@ -175,6 +175,7 @@ class DualModel:
         synthesis: Optional[str] = None,
         neighbours: Optional[int] = None,
         lag: Optional[float] = None,
+        turned_copies: str = "missing",
         threads: int = 0,
         progress: Optional[Callable[[int, int], None]] = None,
     ) -> DualModel: ...
@@ -242,6 +243,8 @@ class DualModel:
     @property
     def training_b(self) -> FloatArray: ...  # (training frames, 3 P_B)
     @property
+    def recorded_frames(self) -> int: ...  # the first rows of training_b; the rest turned copies
+    @property
     def report(self) -> dict[str, Any]: ...
 
 def evaluate_response(
@@ -262,6 +265,7 @@ def evaluate_response(
     synthesis: Optional[str] = None,
     neighbours: Optional[int] = None,
     lag: Optional[float] = None,
+    turned_copies: str = "missing",
     threads: int = 0,
     window: Optional[int] = None,
     window_start: Optional[str] = None,

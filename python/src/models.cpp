@@ -154,7 +154,7 @@ ResponseChoiceOptions choice_options(std::optional<int> states, std::optional<st
                                      double transition_floor, int iterations, double tolerance,
                                      std::uint64_t seed, std::optional<std::string> synthesis,
                                      std::optional<int> neighbours, std::optional<double> lag,
-                                     int threads) {
+                                     const std::string& turned_copies, int threads) {
   ResponseChoiceRequest r;
   r.states = states;
   if (frame) r.frame = parse_response_frame(*frame);
@@ -165,6 +165,7 @@ ResponseChoiceOptions choice_options(std::optional<int> states, std::optional<st
   if (synthesis) r.synthesis = parse_synthesis_kind(*synthesis);
   r.neighbours = neighbours;
   r.lag_seconds = lag;
+  r.turned_copies = parse_turned_copies(turned_copies);
   r.separate_eigenspaces = separate_eigenspaces;
   r.transition_floor = transition_floor;
   r.iterations = iterations;

@@ -38,7 +38,7 @@ ResponseChoiceOptions choice_options(std::optional<int> states, std::optional<st
                                      double transition_floor, int iterations, double tolerance,
                                      std::uint64_t seed, std::optional<std::string> synthesis,
                                      std::optional<int> neighbours, std::optional<double> lag,
-                                     int threads);
+                                     const std::string& turned_copies, int threads);
 
 /// The pairs of a pairs argument with their groups: read_hhi's dicts (with "pair") grouped by
 /// pair of people, as `eval respond --hhi` does; anything else one group a pair, as

@@ -163,7 +163,7 @@ py::object evaluate_response(const py::object& train, const py::object& test,
   py::arg("separate_eigenspaces") = false, py::arg("heading_frames") = py::none(),            \
   py::arg("transition_floor") = 0.0, py::arg("iterations") = 50, py::arg("tol") = 1e-5,       \
   py::arg("seed") = 1, py::arg("synthesis") = py::none(), py::arg("neighbours") = py::none(), \
-  py::arg("lag") = py::none(), py::arg("threads") = 0
+  py::arg("lag") = py::none(), py::arg("turned_copies") = "missing", py::arg("threads") = 0
 
 #define DUET_FIT_PARAMS                                                                      \
   std::optional<int> states, std::optional<std::string> frame,                               \
@@ -171,12 +171,12 @@ py::object evaluate_response(const py::object& train, const py::object& test,
       std::optional<int> dims, bool separate_eigenspaces, std::optional<int> heading_frames, \
       double transition_floor, int iterations, double tolerance, std::uint64_t seed,         \
       std::optional<std::string> synthesis, std::optional<int> neighbours,                   \
-      std::optional<double> lag, int threads
+      std::optional<double> lag, const std::string &turned_copies, int threads
 
 #define DUET_FIT_CHOICE                                                                         \
   choice_options(states, frame, covariance, energy, dims, separate_eigenspaces, heading_frames, \
                  transition_floor, iterations, tolerance, seed, synthesis, neighbours, lag,     \
-                 threads)
+                 turned_copies, threads)
 
 constexpr const char* kResponseOptionsDoc = R"doc(
 Options (None: the model's recorded setting, as duet respond; each one given overrides it):
@@ -286,6 +286,9 @@ covariance: "full" or "diag" (default diag). energy / dims: PCA dimensions kept 
 synthesis: "neighbours", "trellis" or "blend"; neighbours: k of the neighbour mean (chosen
     among 1, 5, 20, 80); lag: seconds of A's earlier pose compared too (chosen among 0 and 1).
 separate_eigenspaces: one eigenspace for A and one for B instead of one pooled.
+turned_copies: room frame: also train on the pairs turned half a circle about their midpoint, so
+    a person on the other side of the room is answered from there: "missing" (where no training
+    pair stands that way), "all" or "none".
 transition_floor: least transition probability after each EM step. iterations, tol, seed:
     Baum-Welch's cap, stop (nats per frame) and seed. threads: of the inner validation (0: all
     cores; the choice does not depend on it).
@@ -410,7 +413,12 @@ names, the model's fps. return_details=True returns (clip, {"states", "training_
           [](py::object self) {
             return matrix_view(self.cast<PyDualModel&>().model.parts().b_frames, self);
           },
-          "(training frames, 3 * points_b): B's training poses, mm, model frame.")
+          "(training frames, 3 * points_b): B's training poses, mm, model frame. The first\n"
+          "recorded_frames rows are the recorded pairs', the rest their turned copies.")
+      .def_property_readonly(
+          "recorded_frames", [](const PyDualModel& s) { return s.model.parts().recorded_frames; },
+          "Training frames of the recorded pairs (the rest of training_b are turned copies:\n"
+          "the pairs turned half a circle about their midpoint, see DualModel.fit).")
       .def_property_readonly(
           "report",
           [](const PyDualModel& s) {

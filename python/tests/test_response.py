@@ -136,7 +136,9 @@ def test_parameters_and_load(tmp_path, pair_files):
     assert (loaded.states, loaded.dims_a, loaded.dims_b, loaded.frame) == (4, model.dims_a, model.dims_b, "room")
     np.testing.assert_array_equal(loaded.transition, model.transition)
     np.testing.assert_allclose(model.transition.sum(axis=1), 1.0)
-    assert model.training_b.shape == (400, 15)
+    # Both pairs stand the same way round, so each one's turned copy is trained on too.
+    assert model.recorded_frames == 400
+    assert model.training_b.shape == (800, 15)
     assert not model.initial.flags.writeable
     assert model.point_names_a == moving_clip().point_names
     with pytest.raises(duet.ParseError):

@@ -57,6 +57,14 @@ void run(const ShowArgs& a) {
     fmt::print("  frame        {}\n", file.body.at("frame").get<std::string>());
   if (file.body.contains("initial") && file.body.at("initial").is_array())
     fmt::print("  states       {}\n", file.body.at("initial").size());
+  if (file.body.contains("next_frame") && file.body.at("next_frame").is_array()) {
+    const std::size_t frames = file.body.at("next_frame").size();
+    fmt::print("  training     {} frames", frames);
+    if (file.body.contains("recorded_frames"))
+      fmt::print(" ({} recorded, {} of turned copies)", file.body.at("recorded_frames").dump(),
+                 frames - file.body.value("recorded_frames", std::size_t{0}));
+    fmt::print("\n");
+  }
   // A dual model's recorded answer and the choice that made it (older files have neither).
   if (file.body.contains("response")) {
     const auto& r = file.body.at("response");

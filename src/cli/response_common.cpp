@@ -130,6 +130,14 @@ void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags) {
                       "neighbours: also compare A's pose this many seconds earlier (default: "
                       "chosen among 0 and 1)");
   command
+      ->add_option("--turned-copies", flags.turned_copies,
+                   "room frame: also train on copies of the pairs turned half a circle about "
+                   "their midpoint, so a person standing on the other side of the room is "
+                   "answered from there: missing (where no training pair stands that way), all "
+                   "or none")
+      ->check(CLI::IsMember({"none", "missing", "all"}))
+      ->capture_default_str();
+  command
       ->add_option("--threads", flags.threads,
                    "threads of the inner validation (0 = all cores; the choice does not "
                    "change)")
@@ -171,6 +179,7 @@ ResponseChoiceOptions to_choice_options(const DualTrainFlags& flags,
   if (flags.synthesis) r.synthesis = parse_synthesis_kind(*flags.synthesis);
   r.neighbours = flags.neighbours;
   r.lag_seconds = flags.lag_seconds;
+  r.turned_copies = parse_turned_copies(flags.turned_copies);
   r.separate_eigenspaces = flags.separate_eigenspaces;
   r.transition_floor = flags.transition_floor;
   r.iterations = flags.iterations;

@@ -68,11 +68,12 @@ struct DualTrainFlags {
   std::optional<std::string> synthesis;
   std::optional<int> neighbours;
   std::optional<double> lag_seconds;
+  std::string turned_copies = "missing";
   int threads = 0;
 };
 /// Adds --states, --energy | --dims, --seed, --frame, --heading-frames, --transition-floor,
 /// --covariance, --iterations, --tol, --separate-eigenspaces, --synthesis, --neighbours, --lag,
-/// --threads.
+/// --turned-copies, --threads.
 void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags);
 /// The automatic choice narrowed by the flags given; appends what is wrong to `problems`.
 ResponseChoiceOptions to_choice_options(const DualTrainFlags& flags,

@@ -46,6 +46,7 @@ void run(const TrainDualArgs& a) {
       {"model", a.out},
       {"pairs", a.pairs},
       {"frames", frames},
+      {"turned_copies", choice.report.turned_copies},
       {"fps", a.read.fps},
       {"frame", to_string(parts.frame)},
       {"states", model.states()},
@@ -76,6 +77,9 @@ void run(const TrainDualArgs& a) {
              to_string(parts.frame));
   fmt::print("  {} frames from {} pairs at {} fps; chosen on {} inner folds: {}\n", frames,
              pairs.size(), a.read.fps, choice.folds, choice.chosen);
+  if (choice.report.turned_copies > 0)
+    fmt::print("  also trained on {} turned copies of pairs (no pair stood that way round)\n",
+               choice.report.turned_copies);
 }
 
 void setup(CLI::App& root) {

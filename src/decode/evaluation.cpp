@@ -346,6 +346,7 @@ ResponseChoiceOptions to_choice_options(const ResponseChoiceRequest& r) {
   o.base.hmm.baum_welch.transition_floor = r.transition_floor;
   o.base.hmm.baum_welch.seed = r.seed;
   o.base.pooled_eigenspace = !r.separate_eigenspaces;
+  o.base.turned_copies = r.turned_copies;
   if (r.states) o.states = {*r.states};
   if (r.frame) o.frames = {*r.frame};
   if (r.heading_frames) o.heading_frames = *r.heading_frames;

@@ -424,21 +424,28 @@ MotionClip mean_pose_baseline(const DualHmm& model, const MotionClip& a) {
   return baseline(model, a, [&model](const Eigen::VectorXd&) { return model.parts().mean_b_pose; });
 }
 
+// The baselines look up the recorded training frames only: a lookup table of the data as given,
+// without the model's turned copies.
 MotionClip nearest_neighbours_mean_baseline(const DualHmm& model, const MotionClip& a, int k) {
   if (k < 1) throw InvalidArgument(fmt::format("k-nearest baseline: k must be ≥ 1, got {}", k));
   const auto& p = model.parts();
-  return baseline(model, a, [&p, k](const Eigen::VectorXd& in_model) {
-    return mean_of_rows(p.b_frames, nearest_rows(p.a_frames, in_model, k));
+  const Eigen::Index recorded = p.recorded_frames;
+  return baseline(model, a, [&p, k, recorded](const Eigen::VectorXd& in_model) {
+    return mean_of_rows(p.b_frames, nearest_rows(p.a_frames.topRows(recorded), in_model, k));
   });
 }
 
 MotionClip nearest_neighbour_baseline(const DualHmm& model, const MotionClip& a) {
   const auto& p = model.parts();
+  const Eigen::Index recorded = p.recorded_frames;
   // In A's full pose space (model frame): the baseline must not get weaker or stronger with the
   // number of dimensions the model keeps.
-  return baseline(model, a, [&p](const Eigen::VectorXd& in_model) {
+  return baseline(model, a, [&p, recorded](const Eigen::VectorXd& in_model) {
     Eigen::Index best = 0;
-    (p.a_frames.rowwise() - in_model.transpose()).rowwise().squaredNorm().minCoeff(&best);
+    (p.a_frames.topRows(recorded).rowwise() - in_model.transpose())
+        .rowwise()
+        .squaredNorm()
+        .minCoeff(&best);
     return Eigen::VectorXd(p.b_frames.row(best).transpose());
   });
 }

@@ -21,6 +21,72 @@ std::string to_string(ResponseFrame frame) {
   return frame == ResponseFrame::Room ? "room" : "relative";
 }
 
+TurnedCopies parse_turned_copies(const std::string& name) {
+  if (name == "none") return TurnedCopies::None;
+  if (name == "missing") return TurnedCopies::Missing;
+  if (name == "all") return TurnedCopies::All;
+  throw InvalidArgument(
+      fmt::format("unknown turned copies '{}': expected none, missing or all", name));
+}
+
+std::string to_string(TurnedCopies copies) {
+  switch (copies) {
+    case TurnedCopies::None:
+      return "none";
+    case TurnedCopies::Missing:
+      return "missing";
+    case TurnedCopies::All:
+      return "all";
+  }
+  return "missing";
+}
+
+namespace {
+// The mean ground position (x, z; y = 0) of every point of `clip` over its frames.
+Eigen::Vector3d mean_ground_position(const MotionClip& clip) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  const Eigen::Index points = clip.points();
+  for (Eigen::Index t = 0; t < clip.frames(); ++t)
+    for (Eigen::Index q = 0; q < points; ++q)
+      sum += clip.positions_mm.row(t).segment<3>(3 * q).transpose();
+  const double count = static_cast<double>(std::max<Eigen::Index>(1, clip.frames() * points));
+  Eigen::Vector3d mean = sum / count;
+  mean.y() = 0.0;
+  return mean;
+}
+}  // namespace
+
+TrainingPair turned_copy(const TrainingPair& pair) {
+  const Eigen::Vector3d mid = 0.5 * (mean_ground_position(pair.a) + mean_ground_position(pair.b));
+  // x' = R x + t with R a half turn about Y and t = 2·mid keeps the midpoint where it is.
+  SceneTransform half_turn;
+  half_turn.rotation = Eigen::Vector3d(-1.0, 1.0, -1.0).asDiagonal();
+  half_turn.translation_mm = 2.0 * mid;
+  return TrainingPair{transformed(pair.a, half_turn), transformed(pair.b, half_turn)};
+}
+
+std::vector<TrainingPair> with_turned_copies(const std::vector<TrainingPair>& pairs,
+                                             TurnedCopies which) {
+  std::vector<TrainingPair> out = pairs;
+  if (which == TurnedCopies::None) return out;
+  std::vector<Eigen::Vector3d> a_positions;
+  for (const auto& pair : pairs) a_positions.push_back(mean_ground_position(pair.a));
+  for (const auto& pair : pairs) {
+    TrainingPair copy = turned_copy(pair);
+    if (which == TurnedCopies::Missing) {
+      const Eigen::Vector3d a = mean_ground_position(copy.a);
+      const double reach =
+          0.5 * (mean_ground_position(pair.a) - mean_ground_position(pair.b)).norm();
+      const bool covered =
+          std::any_of(a_positions.begin(), a_positions.end(),
+                      [&](const Eigen::Vector3d& p) { return (p - a).norm() <= reach; });
+      if (covered) continue;
+    }
+    out.push_back(std::move(copy));
+  }
+  return out;
+}
+
 namespace {
 SceneTransform one_frame_transform(const MotionClip& a, Eigen::Index frame,
                                    const BodyFrameSpec& spec) {
@@ -126,6 +192,9 @@ void check_parts(const DualHmmParts& p) {
   }
   if (p.mean_b_pose.size() != db)
     throw DimensionError("dual HMM: B's mean pose", db, p.mean_b_pose.size());
+  if (p.recorded_frames < 0 || p.recorded_frames > frames)
+    throw InvalidArgument(fmt::format("dual HMM: {} recorded frames of {} training frames",
+                                      p.recorded_frames, frames));
   if (!(p.fps > 0.0)) throw InvalidArgument(fmt::format("dual HMM: fps {} is not positive", p.fps));
 }
 
@@ -170,6 +239,7 @@ DualHmm::DualHmm(DualHmmParts parts) : p_(std::move(parts)) {
     p_.a_frames = p_.eigenspace_a.reconstruct_frames(p_.a_reduced);
   }
   check_parts(p_);
+  if (p_.recorded_frames == 0) p_.recorded_frames = p_.b_frames.rows();
   // A recording starts at frame 0 and after every frame that is its own successor (its last).
   recording_start_.resize(p_.next_frame.size());
   for (Eigen::Index t = 0; t < p_.next_frame.size(); ++t)
@@ -222,8 +292,6 @@ DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOpti
   p.body_frame = options.body_frame;
   p.pooled_eigenspace = options.pooled_eigenspace;
 
-  std::vector<Eigen::MatrixXd> a_frames, b_frames;
-  Eigen::Index total = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const auto& pair = pairs[k];
     const std::string what = fmt::format("training pair {}", k + 1);
@@ -239,9 +307,21 @@ DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOpti
                                         what, pair.a.fps, pair.b.fps, p.fps));
     if (!pair.a.positions_mm.allFinite() || !pair.b.positions_mm.allFinite())
       throw NumericalError(what + ": has missing (NaN) coordinates; fill gaps first");
+  }
+  const std::vector<TrainingPair> training = options.frame == ResponseFrame::Room
+                                                 ? with_turned_copies(pairs, options.turned_copies)
+                                                 : pairs;
+  DualHmmReport local;
+  DualHmmReport& rep = report ? *report : local;
+  rep.turned_copies = static_cast<int>(training.size() - pairs.size());
+
+  std::vector<Eigen::MatrixXd> a_frames, b_frames;
+  Eigen::Index total = 0;
+  for (std::size_t k = 0; k < training.size(); ++k) {
     Eigen::MatrixXd a, b;
-    to_model_frame(pair, options, a, b);
+    to_model_frame(training[k], options, a, b);
     total += a.rows();
+    if (k + 1 == pairs.size()) p.recorded_frames = total;
     a_frames.push_back(std::move(a));
     b_frames.push_back(std::move(b));
   }
@@ -274,7 +354,7 @@ DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOpti
   p.b_reduced = p.eigenspace_b.project_frames(all_b);
   p.b_frames = all_b;
   p.a_frames = all_a;
-  p.mean_b_pose = all_b.colwise().mean().transpose();
+  p.mean_b_pose = all_b.topRows(p.recorded_frames).colwise().mean().transpose();
 
   std::vector<Eigen::MatrixXd> b_sequences;
   p.next_frame.resize(total);
@@ -285,8 +365,6 @@ DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOpti
       p.next_frame(row + t) = row + std::min<Eigen::Index>(t + 1, b.rows() - 1);
     row += b.rows();
   }
-  DualHmmReport local;
-  DualHmmReport& rep = report ? *report : local;
   const GaussianHmm hmm_b = GaussianHmm::train(b_sequences, options.hmm, &rep.baum_welch);
   p.initial = hmm_b.initial();
   p.transition = hmm_b.transition();
@@ -368,6 +446,8 @@ nlohmann::json DualHmm::to_json() const {
       {"mean_b_pose", vector_to_json(p_.mean_b_pose)},
   };
   if (!p_.pooled_eigenspace) j["eigenspace_b"] = p_.eigenspace_b.to_json();
+  // Written only where turned copies were added, so files without them stay as they were.
+  if (p_.recorded_frames < p_.b_frames.rows()) j["recorded_frames"] = p_.recorded_frames;
   if (!p_.response.is_null()) j["response"] = p_.response;
   if (!p_.selection.is_null()) j["selection"] = p_.selection;
   return j;
@@ -411,6 +491,10 @@ DualHmm DualHmm::from_json(const nlohmann::json& j, const std::string& source) {
                        .cast<int>();
     p.clusters = at(j, "clusters", w, source).get<std::vector<std::vector<Eigen::Index>>>();
     p.mean_b_pose = vector_from_json(at(j, "mean_b_pose", w, source), "dual.mean_b_pose", source);
+    if (j.contains("recorded_frames")) {
+      p.recorded_frames = j.at("recorded_frames").get<Eigen::Index>();
+      if (p.recorded_frames < 1) throw ParseError(source, {}, "'dual.recorded_frames' ≥ 1");
+    }
     // Files written before the training choice was recorded have neither.
     if (j.contains("response")) p.response = j.at("response");
     if (j.contains("selection")) p.selection = j.at("selection");

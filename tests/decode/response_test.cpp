@@ -190,5 +190,49 @@ TEST(Response, BadInputsGiveClearErrors) {
   EXPECT_THROW(ResponseStream(model, bad), InvalidArgument);
 }
 
+// Pairs that all stand one way round: A at x ≈ −500 raising a hand (y of point q), B at x ≈ +500
+// answering with the same height. A new person on the other side of the room (x ≈ +500) is
+// answered from the other side only with the turned copies: B then stands near x = −500.
+TrainingPair raising_pair(double a_x, double b_x, double phase) {
+  TrainingPair pair;
+  pair.a.point_names = pair.b.point_names = {"p", "q"};
+  pair.a.positions_mm.resize(60, 6);
+  pair.b.positions_mm.resize(60, 6);
+  for (Eigen::Index t = 0; t < 60; ++t) {
+    const double h = 1200.0 + 300.0 * std::sin(phase + 0.2 * static_cast<double>(t));
+    pair.a.positions_mm.row(t) << a_x, 1000.0, 0.0, a_x, h, 150.0;
+    pair.b.positions_mm.row(t) << b_x, 1000.0, 0.0, b_x, h, -150.0;
+  }
+  return pair;
+}
+
+TEST(TurnedCopies, APersonOnTheOtherSideIsAnsweredFromThere) {
+  const std::vector<TrainingPair> pairs = {raising_pair(-500.0, 500.0, 0.0),
+                                           raising_pair(-520.0, 480.0, 1.0)};
+  DualHmmOptions options;
+  options.hmm.states = 2;
+  options.eigenspace.dims = 3;
+  ResponseOptions response;
+  response.synthesis = SynthesisKind::Neighbours;
+  response.neighbours.k = 3;
+  // The test pair is the first pair turned about its midpoint (0, 0): A at +500, B at −500.
+  const TrainingPair test = turned_copy(raising_pair(-500.0, 500.0, 0.5));
+  options.turned_copies = TurnedCopies::None;
+  const DualHmm plain = DualHmm::train(pairs, options);
+  options.turned_copies = TurnedCopies::Missing;
+  const DualHmm turned = DualHmm::train(pairs, options);
+  const double without =
+      per_frame_error_mm(respond(plain, test.a, response).b.positions_mm, test.b.positions_mm)
+          .mean();
+  const double with =
+      per_frame_error_mm(respond(turned, test.a, response).b.positions_mm, test.b.positions_mm)
+          .mean();
+  EXPECT_GT(without, 900.0);  // B answered from where the training B stood, 1 m away
+  EXPECT_LT(with, 60.0);
+  // The baselines stay a lookup of the recorded pairs: both models give the same answer.
+  EXPECT_TRUE(nearest_neighbour_baseline(turned, test.a)
+                  .positions_mm.isApprox(nearest_neighbour_baseline(plain, test.a).positions_mm));
+}
+
 }  // namespace
 }  // namespace duet

@@ -32,10 +32,12 @@ std::vector<TrainingPair> synthetic_pairs(std::vector<int>* truth) {
   return pairs;
 }
 
+// The thesis's training on the pairs as given (the turned copies have tests of their own).
 DualHmmOptions small_options() {
   DualHmmOptions o;
   o.hmm.states = 2;
   o.eigenspace.dims = 3;
+  o.turned_copies = TurnedCopies::None;
   return o;
 }
 
@@ -120,6 +122,80 @@ TEST(DualHmm, MismatchedPairsGiveClearErrors) {
   pairs[1].b = pairs[0].b;
   EXPECT_THROW(DualHmm::train(pairs, small_options()), InvalidArgument);  // pooled needs same P
   EXPECT_THROW(DualHmm::train({}, small_options()), InvalidArgument);
+}
+
+// A facing B across the room: A's two points at x = −500 (and z = 100 in front of it), B's at
+// x = +500, y as given. The midpoint of their mean ground positions is (x, z) = (0, 50).
+TrainingPair facing_pair(double a_x, double b_x, Eigen::Index frames = 20) {
+  TrainingPair pair;
+  pair.a.point_names = pair.b.point_names = {"p", "q"};
+  pair.a.positions_mm.resize(frames, 6);
+  pair.b.positions_mm.resize(frames, 6);
+  for (Eigen::Index t = 0; t < frames; ++t) {
+    const double y = 1000.0 + static_cast<double>(t);
+    pair.a.positions_mm.row(t) << a_x, y, 0.0, a_x, y + 300.0, 100.0;
+    pair.b.positions_mm.row(t) << b_x, y, 0.0, b_x, y + 300.0, 100.0;
+  }
+  return pair;
+}
+
+TEST(TurnedCopies, TurnAboutTheVerticalThroughThePairsMidpoint) {
+  const TrainingPair pair = facing_pair(-500.0, 500.0);
+  const TrainingPair copy = turned_copy(pair);
+  // (x, z) → (2·0 − x, 2·50 − z), heights kept: A's first point (−500, y, 0) → (500, y, 100),
+  // its second (−500, y + 300, 100) → (500, y + 300, 0); B the other way.
+  for (Eigen::Index t = 0; t < 20; ++t) {
+    const double y = 1000.0 + static_cast<double>(t);
+    Eigen::VectorXd a(6), b(6);
+    a << 500.0, y, 100.0, 500.0, y + 300.0, 0.0;
+    b << -500.0, y, 100.0, -500.0, y + 300.0, 0.0;
+    EXPECT_TRUE(copy.a.positions_mm.row(t).transpose().isApprox(a, 1e-12)) << t;
+    EXPECT_TRUE(copy.b.positions_mm.row(t).transpose().isApprox(b, 1e-12)) << t;
+  }
+  EXPECT_EQ(copy.a.point_names, pair.a.point_names);
+}
+
+TEST(TurnedCopies, MissingAddsOnlyTheLayoutsNoPairTakes) {
+  // Both pairs stand the same way round: each one's turned copy is a layout nobody took.
+  const std::vector<TrainingPair> same = {facing_pair(-500.0, 500.0), facing_pair(-450.0, 520.0)};
+  EXPECT_EQ(with_turned_copies(same, TurnedCopies::Missing).size(), 4u);
+  EXPECT_EQ(with_turned_copies(same, TurnedCopies::None).size(), 2u);
+  // One pair each way round: the layouts are covered (A within half the A–B distance).
+  const std::vector<TrainingPair> both = {facing_pair(-500.0, 500.0), facing_pair(480.0, -510.0)};
+  EXPECT_EQ(with_turned_copies(both, TurnedCopies::Missing).size(), 2u);
+  const auto all = with_turned_copies(both, TurnedCopies::All);
+  ASSERT_EQ(all.size(), 4u);
+  EXPECT_TRUE(all[0].a.positions_mm.isApprox(both[0].a.positions_mm));  // the pairs come first
+  EXPECT_TRUE(all[2].a.positions_mm.isApprox(turned_copy(both[0]).a.positions_mm));
+  EXPECT_EQ(parse_turned_copies(to_string(TurnedCopies::Missing)), TurnedCopies::Missing);
+  EXPECT_THROW(parse_turned_copies("some"), InvalidArgument);
+}
+
+TEST(TurnedCopies, TrainingKeepsTheRecordedFramesApartAndTheBaselinesOnThem) {
+  std::vector<int> truth;
+  const auto pairs = synthetic_pairs(&truth);
+  DualHmmOptions with = small_options();
+  with.turned_copies = TurnedCopies::All;
+  DualHmmReport report;
+  const DualHmm model = DualHmm::train(pairs, with, &report);
+  const DualHmm plain = DualHmm::train(pairs, small_options());
+  const auto& p = model.parts();
+  EXPECT_EQ(report.turned_copies, 2);
+  EXPECT_EQ(p.recorded_frames, 400);
+  ASSERT_EQ(p.b_frames.rows(), 800);
+  EXPECT_TRUE(p.b_frames.topRows(400).isApprox(plain.parts().b_frames));
+  EXPECT_TRUE(p.b_frames.bottomRows(200).isApprox(turned_copy(pairs[1]).b.positions_mm));
+  // B's mean pose is the recorded frames' (the copies would move it to the midpoint).
+  EXPECT_TRUE(p.mean_b_pose.isApprox(plain.parts().mean_b_pose, 1e-12));
+  EXPECT_EQ(p.next_frame(599), 599);  // the first copy is a recording of its own
+  // The file keeps the count, and a file without copies has no key (it stays as it was).
+  const DualHmm back = DualHmm::from_json(model.to_json());
+  EXPECT_EQ(back.parts().recorded_frames, 400);
+  EXPECT_FALSE(plain.to_json().contains("recorded_frames"));
+  EXPECT_EQ(DualHmm::from_json(plain.to_json()).parts().recorded_frames, 400);
+  nlohmann::json broken = model.to_json();
+  broken["recorded_frames"] = 801;
+  EXPECT_THROW(DualHmm::from_json(broken, "m.duet"), ParseError);
 }
 
 }  // namespace

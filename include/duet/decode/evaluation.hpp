@@ -186,6 +186,7 @@ struct ResponseChoiceRequest {
   std::optional<SynthesisKind> synthesis;
   std::optional<int> neighbours;
   std::optional<double> lag_seconds;
+  TurnedCopies turned_copies = TurnedCopies::Missing;
   bool separate_eigenspaces = false;
   double transition_floor = 0.0;
   int iterations = 50;

@@ -49,6 +49,33 @@ SceneTransform body_from_room(const MotionClip& a, Eigen::Index frame, const Bod
 Eigen::VectorXd transformed_pose(const Eigen::Ref<const Eigen::VectorXd>& pose,
                                  const SceneTransform& transform);
 
+/// One time-aligned training pair: A (the input person) and B (the character), same frame
+/// count and rate; every pair has the same point names per person. No NaN (fill gaps first).
+struct TrainingPair {
+  MotionClip a;
+  MotionClip b;
+};
+
+/// Training copies of the pairs turned half a circle about the vertical axis through the pair's
+/// midpoint (the mean ground position of A's and B's points over the recording): A stands where B
+/// stood, facing the other way, and B answers from where A stood. An interaction does not depend
+/// on which side of the room each person takes, but a room-frame model only knows the sides its
+/// training pairs took: where they all stood one way round, a new person who stands the other way
+/// is answered from the wrong side of the room. `Missing` adds the copy of a pair only where no
+/// training pair's A stands within half that pair's A–B distance of the copy's A (the training
+/// pairs do not already cover the layout); `All` adds every copy; `None` trains on the pairs as
+/// given. Only the Room frame uses them (in the Relative frame a copy is the pair itself).
+enum class TurnedCopies { None, Missing, All };
+/// "none" | "missing" | "all"; InvalidArgument otherwise.
+TurnedCopies parse_turned_copies(const std::string& name);
+std::string to_string(TurnedCopies copies);
+
+/// `pair` turned half a circle about the vertical axis through its midpoint (see TurnedCopies).
+TrainingPair turned_copy(const TrainingPair& pair);
+/// `pairs` followed by the turned copies `which` asks for, in the pairs' order.
+std::vector<TrainingPair> with_turned_copies(const std::vector<TrainingPair>& pairs,
+                                             TurnedCopies which);
+
 struct DualHmmOptions {
   /// λ_B's size, covariance, initialisation and Baum–Welch options (also used for Σ_A's
   /// covariance type and floor).
@@ -59,15 +86,9 @@ struct DualHmmOptions {
   bool pooled_eigenspace = true;
   ResponseFrame frame = ResponseFrame::Room;
   BodyFrameSpec body_frame;
+  TurnedCopies turned_copies = TurnedCopies::Missing;
 };
 void validate(const DualHmmOptions& options);
-
-/// One time-aligned training pair: A (the input person) and B (the character), same frame
-/// count and rate; every pair has the same point names per person. No NaN (fill gaps first).
-struct TrainingPair {
-  MotionClip a;
-  MotionClip b;
-};
 
 /// Everything a DualHmm holds; also how a hand-set model is built (tests).
 ///
@@ -78,8 +99,11 @@ struct TrainingPair {
 /// file may leave it empty: it is then rebuilt from `a_reduced`); `next_frame(t)` is t + 1 within
 /// the same pair, t itself at a pair's last frame; `clusters[i]` lists the training frames (indices
 /// into those rows) of state i, never empty. `mean_b_pose` (3P_B, model frame, mm) is B's mean
-/// training pose. λ: `initial` π (n), `transition` A(i, j) = P(j at t + 1 | i at t), `emission_b`
-/// Σ_B, μ_B (k_B-dimensional), `emission_a` μ_A, Σ_A (k_A-dimensional).
+/// training pose. The first `recorded_frames` training frames are the recorded pairs', the rest
+/// turned copies (TurnedCopies; 0 in a hand-set model or an older file: all are recorded); the
+/// baselines and `mean_b_pose` use the recorded frames only. λ: `initial` π (n), `transition` A(i,
+/// j) = P(j at t + 1 | i at t), `emission_b` Σ_B, μ_B (k_B-dimensional), `emission_a` μ_A, Σ_A
+/// (k_A-dimensional).
 struct DualHmmParts {
   std::vector<std::string> point_names_a, point_names_b;
   double fps = 30.0;
@@ -94,6 +118,7 @@ struct DualHmmParts {
   Eigen::VectorXi next_frame;
   std::vector<std::vector<Eigen::Index>> clusters;
   Eigen::VectorXd mean_b_pose;
+  Eigen::Index recorded_frames = 0;
   /// How the model answers by default, recorded by the choice that trained it (the decode
   /// stage's ResponseOptions as JSON; null: none recorded, as in older files), and that choice
   /// with every candidate's inner score (null: none). Kept as JSON because the response's
@@ -106,6 +131,7 @@ struct DualHmmParts {
 /// cluster was empty and was given its most probable frame).
 struct DualHmmReport {
   BaumWelchReport baum_welch;
+  int turned_copies = 0;  ///< turned copies of training pairs added (TurnedCopies)
   std::vector<std::string> warnings;
 };
 
