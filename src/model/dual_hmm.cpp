@@ -335,6 +335,11 @@ DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOpti
     return m;
   };
   const Eigen::MatrixXd all_a = stack(a_frames), all_b = stack(b_frames);
+  // The turned copies join the neighbour lookup only: the eigenspaces, λ and the clusters are
+  // learnt from the recorded frames, so the trellis and the states are the thesis's model of the
+  // pairs as given (a copy's frames in a state's cluster would be picked from the wrong side).
+  const Eigen::Index recorded = p.recorded_frames;
+  const Eigen::MatrixXd recorded_a = all_a.topRows(recorded), recorded_b = all_b.topRows(recorded);
 
   if (options.pooled_eigenspace) {
     if (all_a.cols() != all_b.cols())
@@ -342,25 +347,25 @@ DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOpti
           "dual HMM: a pooled eigenspace needs A and B with the same number of points ({} vs {}); "
           "use separate eigenspaces",
           all_a.cols() / 3, all_b.cols() / 3));
-    Eigen::MatrixXd pooled(2 * total, all_a.cols());
-    pooled << all_a, all_b;
+    Eigen::MatrixXd pooled(2 * recorded, all_a.cols());
+    pooled << recorded_a, recorded_b;
     p.eigenspace_a = Eigenspace::fit(pooled, options.eigenspace);
     p.eigenspace_b = p.eigenspace_a;
   } else {
-    p.eigenspace_a = Eigenspace::fit(all_a, options.eigenspace);
-    p.eigenspace_b = Eigenspace::fit(all_b, options.eigenspace);
+    p.eigenspace_a = Eigenspace::fit(recorded_a, options.eigenspace);
+    p.eigenspace_b = Eigenspace::fit(recorded_b, options.eigenspace);
   }
   p.a_reduced = p.eigenspace_a.project_frames(all_a);
   p.b_reduced = p.eigenspace_b.project_frames(all_b);
   p.b_frames = all_b;
   p.a_frames = all_a;
-  p.mean_b_pose = all_b.topRows(p.recorded_frames).colwise().mean().transpose();
+  p.mean_b_pose = recorded_b.colwise().mean().transpose();
 
   std::vector<Eigen::MatrixXd> b_sequences;
   p.next_frame.resize(total);
   Eigen::Index row = 0;
   for (const auto& b : b_frames) {
-    b_sequences.push_back(p.b_reduced.middleRows(row, b.rows()));
+    if (row < recorded) b_sequences.push_back(p.b_reduced.middleRows(row, b.rows()));
     for (Eigen::Index t = 0; t < b.rows(); ++t)
       p.next_frame(row + t) = row + std::min<Eigen::Index>(t + 1, b.rows() - 1);
     row += b.rows();
@@ -372,7 +377,7 @@ DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOpti
 
   // γ of every training frame under λ_B (eqs. 6.2.3–6.2.4 weight A's frames by it).
   const Eigen::Index n = hmm_b.states();
-  Eigen::MatrixXd gamma(total, n);
+  Eigen::MatrixXd gamma(recorded, n);
   row = 0;
   for (const auto& seq : b_sequences) {
     gamma.middleRows(row, seq.rows()) = hmm_b.posteriors(seq).gamma;
@@ -383,14 +388,14 @@ DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOpti
     if (!(gamma.col(i).sum() > 0.0))
       throw NumericalError(
           fmt::format("dual HMM: state {} has no weight in any training frame", i));
-    a_states.push_back(Gaussian::fit(p.a_reduced, gamma.col(i), options.hmm.covariance,
-                                     options.hmm.baum_welch.refit.floor));
+    a_states.push_back(Gaussian::fit(p.a_reduced.topRows(recorded), gamma.col(i),
+                                     options.hmm.covariance, options.hmm.baum_welch.refit.floor));
   }
   p.emission_a = GaussianEmission(std::move(a_states), options.hmm.covariance);
 
   // Step 4–5 of the thesis's summary: each B frame to its least-Mahalanobis state under λ_B.
   p.clusters.assign(static_cast<std::size_t>(n), {});
-  for (Eigen::Index t = 0; t < total; ++t) {
+  for (Eigen::Index t = 0; t < recorded; ++t) {
     Eigen::Index best = 0;
     double best_d = std::numeric_limits<double>::infinity();
     for (Eigen::Index i = 0; i < n; ++i) {

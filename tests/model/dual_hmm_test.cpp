@@ -188,6 +188,11 @@ TEST(TurnedCopies, TrainingKeepsTheRecordedFramesApartAndTheBaselinesOnThem) {
   // B's mean pose is the recorded frames' (the copies would move it to the midpoint).
   EXPECT_TRUE(p.mean_b_pose.isApprox(plain.parts().mean_b_pose, 1e-12));
   EXPECT_EQ(p.next_frame(599), 599);  // the first copy is a recording of its own
+  // λ, the eigenspaces and the clusters are the recorded pairs' alone.
+  EXPECT_EQ(p.transition, plain.parts().transition);
+  EXPECT_EQ(p.emission_a.to_json(), plain.parts().emission_a.to_json());
+  EXPECT_EQ(p.emission_b.to_json(), plain.parts().emission_b.to_json());
+  EXPECT_EQ(p.clusters, plain.parts().clusters);
   // The file keeps the count, and a file without copies has no key (it stays as it was).
   const DualHmm back = DualHmm::from_json(model.to_json());
   EXPECT_EQ(back.parts().recorded_frames, 400);

@@ -64,7 +64,10 @@ struct TrainingPair {
 /// is answered from the wrong side of the room. `Missing` adds the copy of a pair only where no
 /// training pair's A stands within half that pair's A–B distance of the copy's A (the training
 /// pairs do not already cover the layout); `All` adds every copy; `None` trains on the pairs as
-/// given. Only the Room frame uses them (in the Relative frame a copy is the pair itself).
+/// given. Only the Room frame uses them (in the Relative frame a copy is the pair itself). The
+/// copies join the training frames that the neighbour synthesis searches; the eigenspaces, λ and
+/// the states' clusters are learnt from the recorded pairs alone (the trellis stays the thesis's
+/// model of the pairs as given).
 enum class TurnedCopies { None, Missing, All };
 /// "none" | "missing" | "all"; InvalidArgument otherwise.
 TurnedCopies parse_turned_copies(const std::string& name);
