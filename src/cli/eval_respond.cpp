@@ -252,6 +252,14 @@ void run(const EvalRespondArgs& a) {
     const ErrorSplit sp = pooled_error_split(results, n);
     fmt::print(" {:>17}", fmt::format("{:.1f} ({:.1f})", sp.jump_mm, sp.truth_jump_mm));
   }
+  const nlohmann::json& contact = out.at("contact");
+  if (contact.contains("a_point")) {
+    fmt::print("\n{:<40}", fmt::format("  contact A {} – B {} (truth {:.0f})",
+                                       contact["a_point"].get<std::string>(),
+                                       contact["b_point"].get<std::string>(),
+                                       contact["truth"]["mean_mm"].get<double>()));
+    for (const auto& n : all_names) fmt::print(" {:>17.0f}", contact[n]["mean_mm"].get<double>());
+  }
   fmt::print("\nonline path equals offline Viterbi on every test input: {}\n",
              all_paths_equal ? "yes" : "NO");
 }

@@ -93,6 +93,47 @@ ErrorCurve error_curve(const MotionClip& generated, const MotionClip& truth) {
   return curve;
 }
 
+ContactPoints contact_points(const DualHmm& model) {
+  const auto& p = model.parts();
+  const Eigen::Index frames = p.recorded_frames;
+  if (frames < 1 || p.a_frames.rows() < frames)
+    throw InvalidArgument("contact points: the model has no training frames");
+  const Eigen::Index pa = p.a_frames.cols() / 3, pb = p.b_frames.cols() / 3;
+  const auto rank = static_cast<std::size_t>(std::floor(0.1 * static_cast<double>(frames - 1)));
+  ContactPoints best;
+  best.training_distance_mm = std::numeric_limits<double>::infinity();
+  std::vector<double> d(static_cast<std::size_t>(frames));
+  for (Eigen::Index i = 0; i < pa; ++i)
+    for (Eigen::Index j = 0; j < pb; ++j) {
+      for (Eigen::Index t = 0; t < frames; ++t)
+        d[static_cast<std::size_t>(t)] =
+            (p.a_frames.row(t).segment<3>(3 * i) - p.b_frames.row(t).segment<3>(3 * j)).norm();
+      std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(rank), d.end());
+      if (d[rank] < best.training_distance_mm) {  // ties: the first pair in point order
+        best.training_distance_mm = d[rank];
+        best.a_point = p.point_names_a[static_cast<std::size_t>(i)];
+        best.b_point = p.point_names_b[static_cast<std::size_t>(j)];
+      }
+    }
+  return best;
+}
+
+Eigen::VectorXd contact_distance_mm(const MotionClip& a, const MotionClip& b,
+                                    const ContactPoints& contact) {
+  if (a.frames() != b.frames()) throw DimensionError("contact: B's frames", a.frames(), b.frames());
+  auto column = [](const MotionClip& clip, const std::string& name, const char* who) {
+    const auto it = std::find(clip.point_names.begin(), clip.point_names.end(), name);
+    if (it == clip.point_names.end())
+      throw InvalidArgument(fmt::format("contact: {} has no point '{}'", who, name));
+    return 3 * static_cast<Eigen::Index>(it - clip.point_names.begin());
+  };
+  const Eigen::Index ca = column(a, contact.a_point, "A"), cb = column(b, contact.b_point, "B");
+  Eigen::VectorXd out(a.frames());
+  for (Eigen::Index t = 0; t < a.frames(); ++t)
+    out(t) = (a.positions_mm.row(t).segment<3>(ca) - b.positions_mm.row(t).segment<3>(cb)).norm();
+  return out;
+}
+
 int knn_baseline_k(const DualHmm& model) {
   const nlohmann::json& s = model.parts().selection;
   if (s.is_object() && s.contains("knn_baseline_k") && s.at("knn_baseline_k").is_number_integer())
@@ -105,24 +146,31 @@ PairEvaluation evaluate_pair(const DualHmm& model, const NamedPair& test,
   PairEvaluation result;
   result.name = test.name;
   result.frames = test.pair.a.frames();
+  result.contact = contact_points(model);
+  result.truth_contact_mm = contact_distance_mm(test.pair.a, test.pair.b, result.contact);
+  // One curve with its contact distance (the generated B against A's contact point).
+  auto curve = [&](const MotionClip& generated) {
+    ErrorCurve c = error_curve(generated, test.pair.b);
+    c.contact_mm = contact_distance_mm(test.pair.a, generated, result.contact);
+    return c;
+  };
   const DecoderEvaluation* standard = nullptr;
   const DecoderEvaluation* online = nullptr;
   result.decoders.reserve(settings.size());
   for (const DecoderSetting& setting : settings) {
     ResponseResult generated = respond(model, test.pair.a, setting.options);
-    result.decoders.push_back({setting.name, error_curve(generated.b, test.pair.b),
-                               std::move(generated.states), std::move(generated.latency_frames)});
+    result.decoders.push_back({setting.name, curve(generated.b), std::move(generated.states),
+                               std::move(generated.latency_frames)});
     const DecoderOptions& d = setting.options.decoder;
     if (d.kind == DecoderKind::Standard) standard = &result.decoders.back();
     if (d.kind == DecoderKind::Online && !d.latency_cap) online = &result.decoders.back();
   }
   result.online_path_equals_offline =
       standard != nullptr && online != nullptr && standard->states == online->states;
-  result.mean_pose_baseline = error_curve(mean_pose_baseline(model, test.pair.a), test.pair.b);
-  result.nearest_neighbour_baseline =
-      error_curve(nearest_neighbour_baseline(model, test.pair.a), test.pair.b);
-  result.nearest_neighbours_mean_baseline = error_curve(
-      nearest_neighbours_mean_baseline(model, test.pair.a, knn_baseline_k(model)), test.pair.b);
+  result.mean_pose_baseline = curve(mean_pose_baseline(model, test.pair.a));
+  result.nearest_neighbour_baseline = curve(nearest_neighbour_baseline(model, test.pair.a));
+  result.nearest_neighbours_mean_baseline =
+      curve(nearest_neighbours_mean_baseline(model, test.pair.a, knn_baseline_k(model)));
   return result;
 }
 
@@ -237,12 +285,28 @@ nlohmann::json split_json(const ErrorSplit& s) {
           {"jump_mm", s.jump_mm},           {"truth_jump_mm", s.truth_jump_mm}};
 }
 
+std::vector<double> to_vector(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
 nlohmann::json curve_json(const ErrorCurve& curve) {
   return {{"mean_error_mm", curve.mean_error_mm},
           {"split", split_json(curve.split)},
-          {"per_frame_error_mm",
-           std::vector<double>(curve.per_frame_error_mm.data(),
-                               curve.per_frame_error_mm.data() + curve.per_frame_error_mm.size())}};
+          {"per_frame_error_mm", to_vector(curve.per_frame_error_mm)},
+          {"contact_mm", to_vector(curve.contact_mm)}};
+}
+
+// The pooled contact distance of several per-frame curves: mean and share within 100 mm.
+nlohmann::json pooled_contact_json(const std::vector<const Eigen::VectorXd*>& curves) {
+  double sum = 0.0;
+  Eigen::Index frames = 0, near = 0;
+  for (const Eigen::VectorXd* c : curves) {
+    sum += c->sum();
+    frames += c->size();
+    near += (c->array() <= 100.0).count();
+  }
+  const double n = static_cast<double>(std::max<Eigen::Index>(1, frames));
+  return {{"mean_mm", sum / n}, {"within_100mm", static_cast<double>(near) / n}};
 }
 }  // namespace
 
@@ -272,7 +336,22 @@ nlohmann::json evaluation_json(const DualHmm& model, const std::vector<PairEvalu
                      {"frames", r.frames},
                      {"decoders", decoders},
                      {"baselines", baselines},
+                     {"truth_contact_mm", to_vector(r.truth_contact_mm)},
                      {"online_path_equals_offline", r.online_path_equals_offline}});
+  }
+  nlohmann::json contact = nlohmann::json::object();
+  if (!results.empty()) {
+    contact["a_point"] = results.front().contact.a_point;
+    contact["b_point"] = results.front().contact.b_point;
+    contact["training_distance_mm"] = results.front().contact.training_distance_mm;
+    std::vector<const Eigen::VectorXd*> truth;
+    for (const auto& r : results) truth.push_back(&r.truth_contact_mm);
+    contact["truth"] = pooled_contact_json(truth);
+    for (const auto& n : names) {
+      std::vector<const Eigen::VectorXd*> curves;
+      for (const auto& r : results) curves.push_back(&curve_of(r, n).contact_mm);
+      contact[n] = pooled_contact_json(curves);
+    }
   }
   nlohmann::json summary = nlohmann::json::object();
   nlohmann::json splits = nlohmann::json::object();
@@ -293,6 +372,7 @@ nlohmann::json evaluation_json(const DualHmm& model, const std::vector<PairEvalu
           {"selection", model.parts().selection},
           {"mean_error_mm", summary},
           {"error_split", splits},
+          {"contact", contact},
           {"online_path_equals_offline", all_paths_equal}};
 }
 

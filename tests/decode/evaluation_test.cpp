@@ -38,10 +38,10 @@ TEST(Evaluation, ErrorCurveIsTheMeanPointDistance) {
 
 TEST(Evaluation, PoolingWeighsByFrames) {
   PairEvaluation one, two;
-  one.decoders.push_back({"standard", {1.0, Eigen::VectorXd::Constant(1, 1.0), {}}, {}, {}});
-  two.decoders.push_back({"standard", {4.0, Eigen::VectorXd::Constant(3, 4.0), {}}, {}, {}});
-  one.mean_pose_baseline = {0.0, Eigen::VectorXd::Zero(1), {}};
-  two.mean_pose_baseline = {8.0, Eigen::VectorXd::Constant(3, 8.0), {}};
+  one.decoders.push_back({"standard", {1.0, Eigen::VectorXd::Constant(1, 1.0), {}, {}}, {}, {}});
+  two.decoders.push_back({"standard", {4.0, Eigen::VectorXd::Constant(3, 4.0), {}, {}}, {}, {}});
+  one.mean_pose_baseline = {0.0, Eigen::VectorXd::Zero(1), {}, {}};
+  two.mean_pose_baseline = {8.0, Eigen::VectorXd::Constant(3, 8.0), {}, {}};
   // (1 + 3 · 4) / 4 frames, not (1 + 4) / 2 pairs.
   EXPECT_DOUBLE_EQ(pooled_mean_error_mm({one, two}, "standard"), 13.0 / 4.0);
   EXPECT_DOUBLE_EQ(pooled_mean_error_mm({one, two}, "mean_pose"), 6.0);
@@ -74,6 +74,53 @@ TEST(Evaluation, SettingsAreTheFourDecodersOfTheIssue) {
   EXPECT_EQ(settings[3].name, "online_cap2");
   EXPECT_EQ(settings[3].options.decoder.latency_cap, 2);
   for (const auto& s : settings) EXPECT_EQ(s.options.trellis.rule, TrellisRule::Thesis);
+}
+
+// A reaches out with its point "q" to B's point "p" in frames 0–19 of 100 (50 mm apart, else
+// 850 mm); every other pair of points stays at least 700 mm apart.
+TrainingPair reaching_pair() {
+  TrainingPair pair;
+  pair.a.point_names = pair.b.point_names = {"p", "q"};
+  pair.a.positions_mm.resize(100, 6);
+  pair.b.positions_mm.resize(100, 6);
+  for (Eigen::Index t = 0; t < 100; ++t) {
+    const double reach = t < 20 ? 950.0 : 150.0;  // A's q at x = reach; B's p at x = 1000
+    pair.a.positions_mm.row(t) << 0.0, 1000.0 + static_cast<double>(t % 7), 0.0, reach, 1300.0, 0.0;
+    pair.b.positions_mm.row(t) << 1000.0, 1300.0, 0.0, 1800.0, 1000.0, 0.0;
+  }
+  return pair;
+}
+
+TEST(Evaluation, ContactPointsAreThoseThatComeClosestInTraining) {
+  DualHmmOptions options;
+  options.hmm.states = 2;
+  options.eigenspace.dims = 3;
+  options.turned_copies = TurnedCopies::None;
+  const DualHmm model = DualHmm::train({reaching_pair()}, options);
+  const ContactPoints contact = contact_points(model);
+  EXPECT_EQ(contact.a_point, "q");
+  EXPECT_EQ(contact.b_point, "p");
+  // The 10th percentile of 20 frames at 50 mm and 80 at 850 mm is 50 mm.
+  EXPECT_NEAR(contact.training_distance_mm, 50.0, 1e-9);
+  // Per frame: |(950, 1300) − (1000, 1300)| = 50, |(150, 1300) − (1000, 1300)| = 850.
+  const TrainingPair pair = reaching_pair();
+  const Eigen::VectorXd d = contact_distance_mm(pair.a, pair.b, contact);
+  EXPECT_NEAR(d(0), 50.0, 1e-9);
+  EXPECT_NEAR(d(50), 850.0, 1e-9);
+  // A B that lets go (its p 500 mm further away) shows in the evaluation's contact distance.
+  NamedPair test{"reach", pair};
+  const PairEvaluation e = evaluate_pair(model, test, evaluation_settings(ResponseOptions{}));
+  EXPECT_NEAR(e.truth_contact_mm(0), 50.0, 1e-9);
+  ASSERT_EQ(e.decoders.front().error.contact_mm.size(), 100);
+  MotionClip far = pair.b;
+  far.positions_mm.col(0).array() += 500.0;
+  EXPECT_NEAR(contact_distance_mm(pair.a, far, contact)(0), 550.0, 1e-9);
+  const nlohmann::json j = evaluation_json(model, {e}, ResponseOptions{}, 1);
+  EXPECT_EQ(j["contact"]["a_point"], "q");
+  EXPECT_NEAR(j["contact"]["truth"]["within_100mm"].get<double>(), 0.2, 1e-12);
+  MotionClip unnamed = pair.a;
+  unnamed.point_names = {"x", "y"};
+  EXPECT_THROW(contact_distance_mm(unnamed, pair.b, contact), InvalidArgument);
 }
 
 }  // namespace

@@ -50,11 +50,30 @@ struct ErrorSplit {
 /// Throws InvalidArgument when the point names differ, DimensionError when the frames do.
 ErrorSplit split_error(const MotionClip& generated, const MotionClip& truth, int max_lag = 30);
 
-/// A per-frame error curve (mm, mean over B's points), its mean over frames, and its split.
+/// Where the two people touch (beyond the thesis: in a handshake or a pull the hands hold each
+/// other, and a response that lets go shows in their distance, not in the mean error). The A
+/// point and the B point that come closest over the model's recorded training frames: the least
+/// 10th percentile of their distance (together at least a tenth of the time), so the choice
+/// never looks at a test pair.
+struct ContactPoints {
+  std::string a_point, b_point;
+  double training_distance_mm = 0.0;  ///< that 10th percentile
+};
+/// Throws InvalidArgument for a model without training frames.
+ContactPoints contact_points(const DualHmm& model);
+/// Per frame, the distance (mm) between A's and B's contact points (same frame count; the clips
+/// must hold the points: InvalidArgument otherwise).
+Eigen::VectorXd contact_distance_mm(const MotionClip& a, const MotionClip& b,
+                                    const ContactPoints& contact);
+
+/// A per-frame error curve (mm, mean over B's points), its mean over frames, and its split;
+/// `contact_mm`: per frame, A's contact point's distance to this B's (ContactPoints; empty where
+/// not measured).
 struct ErrorCurve {
   double mean_error_mm = 0.0;
   Eigen::VectorXd per_frame_error_mm;
   ErrorSplit split;
+  Eigen::VectorXd contact_mm;
 };
 /// per_frame_error_mm of `generated` against `truth` (same points in the same order, same frame
 /// count) with its mean and split. Throws InvalidArgument when the point names differ.
@@ -78,13 +97,16 @@ struct PairEvaluation {
   ErrorCurve nearest_neighbour_baseline;
   ErrorCurve nearest_neighbours_mean_baseline;  ///< baseline 3, k = knn_baseline_k(model)
   bool online_path_equals_offline = false;
+  ContactPoints contact;             ///< contact_points(model)
+  Eigen::VectorXd truth_contact_mm;  ///< the true B's contact distance per frame
 };
 
 /// The k of baseline 3: the one the model's training choice picked on its training pairs
 /// (recorded in its selection), else 10.
 int knn_baseline_k(const DualHmm& model);
 
-/// Generates B for `test` with each setting and computes every error. The test pair's A must
+/// Generates B for `test` with each setting and computes every error and contact distance. The
+/// test pair's A must
 /// have the model's A points and its B the model's B points (InvalidArgument otherwise).
 PairEvaluation evaluate_pair(const DualHmm& model, const NamedPair& test,
                              const std::vector<DecoderSetting>& settings);
@@ -136,7 +158,10 @@ CandidateSelection select_by_inner_cross_validation(
 /// frame, `training_pairs` (null when not given), the k of baseline 3), "response" (the options
 /// evaluated), "test_pairs" (per pair: every decoder's and baseline's curve with its split and,
 /// for decoders, median and max latency), "selection" (the model's recorded choice or null),
-/// "mean_error_mm" and "error_split" pooled per setting, "online_path_equals_offline".
+/// "mean_error_mm" and "error_split" pooled per setting, "online_path_equals_offline", and
+/// "contact": the contact points with, per setting and for the truth ("truth"), the pooled mean
+/// distance (mm) and the share of frames within 100 mm (curves and test pairs carry the per-frame
+/// distances as "contact_mm").
 nlohmann::json evaluation_json(const DualHmm& model, const std::vector<PairEvaluation>& results,
                                const ResponseOptions& response,
                                std::optional<std::size_t> training_pairs);
