@@ -183,7 +183,8 @@ class BvhParser {
     SkeletalMotion motion;
     parse_hierarchy(motion.skeleton);
     parse_motion(motion);
-    motion.mm_per_unit = choose_unit(motion.skeleton);
+    const Skeleton sizing = read_absolute_translations(motion);
+    motion.mm_per_unit = choose_unit(sizing);
     return motion;
   }
 
@@ -511,6 +512,75 @@ class BvhParser {
              fmt::format("expected a finite number in the frame data, got {}", quoted(token)));
     }
     fail(line, "unreachable");
+  }
+
+  // BVH files disagree on what a joint's position channels mean: added to its OFFSET (the
+  // reading skeleton.hpp's forward kinematics implements, and CMU's, whose root OFFSET is 0) or
+  // the joint's whole local translation, replacing the OFFSET (MotionBuilder-style exports with
+  // 6 channels on every joint, e.g. the Bandai Namco set, whose bones' position channels repeat
+  // their offsets to 1e-5). Read as added, such a file has every bone twice its length. A file
+  // is taken to replace its offsets when most non-root joints with position channels and a
+  // nonzero OFFSET hold that OFFSET (within 1 %) in every frame; each joint's OFFSET then
+  // becomes its frame-0 translation and its position channels the change from it, so the
+  // positions are the file's and the rest pose is frame 0's. Returns the skeleton to guess the
+  // unit from: for such a file the bones only, without the translations that move (the
+  // hips' place in the room is not the body's size).
+  Skeleton read_absolute_translations(SkeletalMotion& motion) {
+    auto& joints = motion.skeleton.joints;
+    const Eigen::Index frames = motion.channel_values.rows();
+    if (frames == 0) return motion.skeleton;
+    const std::vector<int> first = motion.skeleton.channel_offsets();
+    // column of each position axis of joint j, or -1
+    auto position_columns = [&](std::size_t j) {
+      std::array<Eigen::Index, 3> columns{-1, -1, -1};
+      for (std::size_t c = 0; c < joints[j].channels.size(); ++c) {
+        const Channel channel = joints[j].channels[c];
+        const auto axis = static_cast<std::size_t>(channel);
+        if (axis < 3) columns[axis] = first[j] + static_cast<Eigen::Index>(c);
+      }
+      return columns;
+    };
+    int candidates = 0;
+    int matching = 0;
+    Skeleton sizing = motion.skeleton;
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      const auto columns = position_columns(j);
+      if (columns[0] >= 0 || columns[1] >= 0 || columns[2] >= 0) {
+        sizing.joints[j].offset.setZero();  // a bone's offset is put back below if it is rigid
+      }
+      const double length = joints[j].offset.norm();
+      if (joints[j].parent < 0 || columns[0] < 0 || columns[1] < 0 || columns[2] < 0 ||
+          !(length > 0.0)) {
+        continue;
+      }
+      ++candidates;
+      double worst = 0.0;
+      for (Eigen::Index f = 0; f < frames; ++f) {
+        const Eigen::Vector3d t(motion.channel_values(f, columns[0]),
+                                motion.channel_values(f, columns[1]),
+                                motion.channel_values(f, columns[2]));
+        worst = std::max(worst, (t - joints[j].offset).norm());
+      }
+      if (worst <= 0.01 * length) {
+        ++matching;
+        sizing.joints[j].offset = joints[j].offset;
+      }
+    }
+    if (matching == 0 || 2 * matching <= candidates) return motion.skeleton;
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      const auto columns = position_columns(j);
+      for (std::size_t axis = 0; axis < 3; ++axis) {
+        if (columns[axis] < 0) continue;
+        const double rest = motion.channel_values(0, columns[axis]);
+        joints[j].offset[static_cast<Eigen::Index>(axis)] = rest;
+        motion.channel_values.col(columns[axis]).array() -= rest;
+      }
+    }
+    warnings_.push_back(fmt::format(
+        "{}: the position channels of {} of {} joints repeat their offsets; read as each "
+        "joint's whole translation (replacing its OFFSET), not as added to it",
+        source_, matching, candidates));
+    return sizing;
   }
 
   double choose_unit(const Skeleton& skeleton) {

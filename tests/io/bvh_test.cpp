@@ -3,6 +3,7 @@
 // lenient mode.
 #include "duet/io/bvh.hpp"
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "duet/io/error.hpp"
+#include "duet/io/skeleton.hpp"
 #include "test_support.hpp"
 
 namespace duet {
@@ -295,6 +297,59 @@ TEST(BvhUnits, RejectsANonPositiveGivenUnit) {
   ReadOptions options;
   options.mm_per_unit = 0.0;
   EXPECT_THROW(parse_text(one_joint_file("0.01"), options), InvalidArgument);
+}
+
+// ---- Position channels on every joint ------------------------------------------------------
+
+// Root → Hips → Spine, Hips → Leg → Foot (End Site 10 forward), 6 channels on every joint, in
+// cm. `bone_channels` are the position channels of Spine, Leg and Foot: their offsets (as the
+// Bandai Namco files write them: each joint's whole translation) or zeros (added to them).
+// Hips' position channels, (1, 90, 2) then (1, 90, 5), never match its OFFSET (0, 50, −300).
+std::string six_channel_file(bool bone_channels_repeat_offsets) {
+  const char* ch = "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation";
+  const std::string spine = bone_channels_repeat_offsets ? "0 60 0" : "0 0 0";
+  const std::string leg = bone_channels_repeat_offsets ? "0 -45 0" : "0 0 0";
+  return fmt::format(
+      "HIERARCHY\nROOT Root\n{{\nOFFSET 0 0 0\n{0}\nJOINT Hips\n{{\nOFFSET 0 50 -300\n{0}\n"
+      "JOINT Spine\n{{\nOFFSET 0 60 0\n{0}\nEnd Site\n{{\nOFFSET 0 0 0\n}}\n}}\n"
+      "JOINT Leg\n{{\nOFFSET 0 -45 0\n{0}\nJOINT Foot\n{{\nOFFSET 0 -45 0\n{0}\nEnd Site\n{{\n"
+      "OFFSET 0 0 10\n}}\n}}\n}}\n}}\n}}\nMOTION\nFrames: 2\nFrame Time: 0.0333333\n"
+      "0 0 0 0 0 0 1 90 2 0 0 0 {1} 0 0 0 {2} 0 0 0 {2} 0 0 0\n"
+      "0 0 0 0 0 0 1 90 5 0 0 0 {1} 0 0 0 {2} 0 0 0 {2} 0 0 0\n",
+      ch, spine, leg);
+}
+
+TEST(BvhTranslations, ChannelsThatRepeatTheOffsetsReplaceThem) {
+  std::vector<std::string> warnings;
+  const SkeletalMotion motion = parse_text(six_channel_file(true), {}, &warnings);
+  EXPECT_DOUBLE_EQ(motion.mm_per_unit, 10.0);  // 150 cm of bones, without Hips' placement
+  ASSERT_THAT(warnings, ::testing::Contains(HasSubstr("whole translation")));
+  const MotionClip clip = forward_kinematics(motion);
+  // By hand, in mm: Hips at its channels; every bone once, not twice.
+  const auto at = [&](Eigen::Index f, const char* name) {
+    return clip.point(f, clip.index_of(name));
+  };
+  EXPECT_TRUE(at(0, "Hips").isApprox(Eigen::Vector3d(10, 900, 20), 1e-12));
+  EXPECT_TRUE(at(0, "Spine").isApprox(Eigen::Vector3d(10, 1500, 20), 1e-12));
+  EXPECT_TRUE(at(0, "Foot").isApprox(Eigen::Vector3d(10, 0, 20), 1e-12));
+  EXPECT_TRUE(at(1, "Foot_End").isApprox(Eigen::Vector3d(10, 0, 150), 1e-12));
+  // Written back, the file holds offsets plus changes, and reads to the same positions.
+  std::vector<std::string> again_warnings;
+  const MotionClip again = forward_kinematics(parse_text(format_bvh(motion), {}, &again_warnings));
+  EXPECT_TRUE(again.positions_mm.isApprox(clip.positions_mm, 1e-9));
+  EXPECT_THAT(again_warnings, ::testing::Not(::testing::Contains(HasSubstr("whole translation"))));
+}
+
+TEST(BvhTranslations, ChannelsThatDoNotRepeatTheOffsetsAreAddedToThem) {
+  std::vector<std::string> warnings;
+  ReadOptions options;
+  options.mm_per_unit = 10.0;
+  const MotionClip clip =
+      forward_kinematics(parse_text(six_channel_file(false), options, &warnings));
+  EXPECT_THAT(warnings, ::testing::Not(::testing::Contains(HasSubstr("whole translation"))));
+  const auto at = [&](const char* name) { return clip.point(0, clip.index_of(name)); };
+  EXPECT_TRUE(at("Hips").isApprox(Eigen::Vector3d(10, 1400, -2980), 1e-12));  // OFFSET + channels
+  EXPECT_TRUE(at("Foot").isApprox(Eigen::Vector3d(10, 500, -2980), 1e-12));
 }
 
 // ---- Writer --------------------------------------------------------------------------------
