@@ -15,6 +15,21 @@
 //    it in these files); hand = LeftHandIndex1_End (end of the captured hand, ≈ 70 mm past the
 //    wrist: CMU's fingers were not captured); hip = LeftUpLeg; knee = LeftLeg;
 //    ankle = LeftFoot; toe = LeftToeBase_End (toe tip). Right side alike.
+//  bandai-bvh (the Bandai Namco Research Motion Dataset's BVH, one skeleton for every take:
+//    joint_Root, Hips, Spine, Chest, Neck, Head, Shoulder/UpperArm/LowerArm/Hand _L/_R,
+//    UpperLeg/LowerLeg/Foot/Toes _L/_R; every End Site has a zero offset, so the head, hand
+//    and toe tips are not in the file). Vertices are placed where the CMU mapping's are, so a
+//    prior can pool both sets (heights from a standing frame of bow_normal_001, CMU's from
+//    18_01): head_top = 3 Head − 2 Neck (the Neck → Head line carried on twice its 64 mm
+//    length, ≈ 230 mm above the shoulders; CMU's Head_End is ≈ 225 mm above them);
+//    neck = Neck (≈ 40 mm above the shoulders; CMU's Neck1 ≈ 50); chest = Chest (≈ 120 mm
+//    below them; CMU's ≈ 100); pelvis = ½ Hips + ½ Spine (≈ 100 mm above the hip joints, as
+//    CMU's Hips, 110: Bandai's Hips is only 22 mm above them); shoulder = UpperArm_L;
+//    elbow = LowerArm_L; wrist = Hand_L; hand = 1.3 Hand_L − 0.3 LowerArm_L (the forearm
+//    carried on 30 %, ≈ 67 mm past the wrist, as CMU's hand); hip = UpperLeg_L;
+//    knee = LowerLeg_L; ankle = Foot_L; toe = 1.4 Toes_L − 0.4 Foot_L (the foot carried on
+//    past the ball, ≈ 165 mm from the ankle; CMU's toe tip ≈ 170). _L is the left: walking
+//    takes advance along the facing that (UpperLeg_L − UpperLeg_R) × up gives. Right alike.
 //  cmu-asf (asf_amc.hpp's skeleton: joint b sits at the *start* of bone b, leaf bones get an
 //    End Site "<bone>_End" — the same structure as Hahne's BVH, bone for joint): head_top =
 //    head_End; neck = upperneck; chest = ½ upperback + ½ thorax; pelvis = root;
@@ -87,6 +102,28 @@ VertexMapping make_cmu_bvh() {
   m.sources[to_int(V::Chest)] = {{"Spine", 0.5}, {"Spine1", 0.5}};
   m.sources[to_int(V::Pelvis)] = {{"Hips", 1.0}};
   set_sides(m, bvh_side("Left"), bvh_side("Right"));
+  return m;
+}
+
+VertexMapping make_bandai_bvh() {
+  VertexMapping m;
+  m.name = "bandai-bvh";
+  m.sources[to_int(V::HeadTop)] = {{"Head", 3.0}, {"Neck", -2.0}};
+  m.sources[to_int(V::Neck)] = {{"Neck", 1.0}};
+  m.sources[to_int(V::Chest)] = {{"Chest", 1.0}};
+  m.sources[to_int(V::Pelvis)] = {{"Hips", 0.5}, {"Spine", 0.5}};
+  for (const auto& [side, vertices] :
+       {std::pair{std::string("_L"), kLeftSide}, std::pair{std::string("_R"), kRightSide}}) {
+    auto set = [&m](V v, Sources sources) { m.sources[to_int(v)] = std::move(sources); };
+    set(vertices[0], {{"UpperArm" + side, 1.0}});
+    set(vertices[1], {{"LowerArm" + side, 1.0}});
+    set(vertices[2], {{"Hand" + side, 1.0}});
+    set(vertices[3], {{"Hand" + side, 1.3}, {"LowerArm" + side, -0.3}});
+    set(vertices[4], {{"UpperLeg" + side, 1.0}});
+    set(vertices[5], {{"LowerLeg" + side, 1.0}});
+    set(vertices[6], {{"Foot" + side, 1.0}});
+    set(vertices[7], {{"Toes" + side, 1.4}, {"Foot" + side, -0.4}});
+  }
   return m;
 }
 
@@ -182,15 +219,19 @@ const std::array<BodySegment, kBodySegmentCount>& body_segments() {
 VertexMapping builtin_vertex_mapping(const std::string& name) {
   if (name == "cmu-bvh") return make_cmu_bvh();
   if (name == "cmu-asf") return make_cmu_asf();
+  if (name == "bandai-bvh") return make_bandai_bvh();
   if (name == "hhi") return make_hhi();
   if (name == "vertices") return make_identity(nullptr);
   throw InvalidArgument(
-      fmt::format("unknown body mapping '{}' (built in: cmu-bvh, cmu-asf, hhi, vertices)", name));
+      fmt::format("unknown body mapping '{}' (built in: cmu-bvh, cmu-asf, bandai-bvh, hhi, "
+                  "vertices)",
+                  name));
 }
 
 std::optional<VertexMapping> find_vertex_mapping(const std::vector<std::string>& point_names) {
   const std::set<std::string> names(point_names.begin(), point_names.end());
-  std::vector<VertexMapping> candidates = {make_cmu_bvh(), make_cmu_asf(), make_hhi()};
+  std::vector<VertexMapping> candidates = {make_cmu_bvh(), make_cmu_asf(), make_bandai_bvh(),
+                                           make_hhi()};
   // A clip of vertices (possibly a partial body) maps to the vertices it holds.
   candidates.push_back(make_identity(&names));
   std::optional<VertexMapping> best;

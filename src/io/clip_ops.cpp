@@ -163,8 +163,9 @@ struct KnownAxes {
   const char* right;
 };
 // Hips rather than shoulders where both exist: the pelvis turns less with the arms.
-constexpr std::array<KnownAxes, 5> kKnownAxes = {{
+constexpr std::array<KnownAxes, 6> kKnownAxes = {{
     {"CMU BVH", "Hips", "LeftUpLeg", "RightUpLeg"},
+    {"Bandai Namco BVH", "Hips", "UpperLeg_L", "UpperLeg_R"},
     {"CMU ASF", "root", "lfemur", "rfemur"},
     {"body vertices", "pelvis", "left_hip", "right_hip"},
     {"body vertices (upper body)", "chest", "left_shoulder", "right_shoulder"},

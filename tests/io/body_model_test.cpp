@@ -2,11 +2,14 @@
 // weighted averages and the vertex error worked by hand, JSON round trips.
 #include "duet/io/body_model.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <set>
+#include <sstream>
 
 #include "duet/io/bvh.hpp"
+#include "duet/io/clip_preparation.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/hhi.hpp"
 #include "test_support.hpp"
@@ -75,6 +78,174 @@ TEST_P(CmuBvh, VerticesAreHumanSized) {
 INSTANTIATE_TEST_SUITE_P(Files, CmuBvh,
                          ::testing::Values("18_01.bvh", "19_01.bvh", "22_14.bvh", "23_14.bvh"),
                          [](const auto& test_info) { return test_info.param.substr(0, 5); });
+
+// A take laid out as the Bandai Namco Research Motion Dataset's BVH files are: the same 22
+// joints and End Sites of zero offset, 6 channels on every joint whose position channels
+// repeat the offsets (Hips' hold its translation; its OFFSET is unrelated, as in the files),
+// centimetres. Here every rotation is zero and the offsets point the bones the way they go on
+// a person standing upright (Y up) and facing +Z, walking 3 cm a frame along +Z, whose
+// anatomical left (up × facing, right-handed) is +X: the _L joints sit at +X.
+std::string bandai_layout_take() {
+  struct J {
+    const char* name;
+    int depth;
+    double x, y, z;
+  };
+  const std::vector<J> joints = {{"Hips", 1, 0.85, 93.98, -452.2}, {"Spine", 2, 0, 15.7, 0},
+                                 {"Chest", 3, 0, 9.0, 0},          {"Neck", 4, 0, 16.4, 0},
+                                 {"Head", 5, 0, 6.5, 0},           {"Shoulder_L", 4, 5.0, 13.0, 0},
+                                 {"UpperArm_L", 5, 5.3, 0, 0},     {"LowerArm_L", 6, 0, -24.3, 0},
+                                 {"Hand_L", 7, 0, -22.3, 0},       {"Shoulder_R", 4, -5.0, 13.0, 0},
+                                 {"UpperArm_R", 5, -5.3, 0, 0},    {"LowerArm_R", 6, 0, -24.3, 0},
+                                 {"Hand_R", 7, 0, -22.3, 0},       {"UpperLeg_L", 2, 6.5, -2.2, 0},
+                                 {"LowerLeg_L", 3, 0, -39.1, 0},   {"Foot_L", 4, 0, -41.0, 0},
+                                 {"Toes_L", 5, 0, -7.5, 9.0},      {"UpperLeg_R", 2, -6.5, -2.2, 0},
+                                 {"LowerLeg_R", 3, 0, -39.1, 0},   {"Foot_R", 4, 0, -41.0, 0},
+                                 {"Toes_R", 5, 0, -7.5, 9.0}};
+  const char* channels = "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation";
+  std::ostringstream out;
+  out << "HIERARCHY\nROOT joint_Root\n{\n  OFFSET 0 0 0\n  " << channels << "\n";
+  const auto indent = [](int depth) {
+    return std::string(2 * static_cast<std::size_t>(depth), ' ');
+  };
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const J& joint = joints[j];
+    out << indent(joint.depth) << "JOINT " << joint.name << "\n"
+        << indent(joint.depth) << "{\n"
+        << indent(joint.depth + 1) << fmt::format("OFFSET {} {} {}\n", joint.x, joint.y, joint.z)
+        << indent(joint.depth + 1) << channels << "\n";
+    const int next = j + 1 < joints.size() ? joints[j + 1].depth : 1;
+    if (next <= joint.depth) {  // a leaf: its End Site, then close up to the next joint's level
+      out << indent(joint.depth + 1) << "End Site\n"
+          << indent(joint.depth + 1) << "{\n"
+          << indent(joint.depth + 2) << "OFFSET 0 0 0\n"
+          << indent(joint.depth + 1) << "}\n";
+      for (int d = joint.depth; d >= next; --d) out << indent(d) << "}\n";
+    }
+  }
+  out << "}\nMOTION\nFrames: 3\nFrame Time: 0.0333333\n";
+  for (int f = 0; f < 3; ++f) {
+    out << "0 0 0 0 0 0";
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      const J& joint = joints[j];
+      if (j == 0) {
+        out << fmt::format(" 0 93.5 {} 0 0 0", 3.0 * f);
+      } else {
+        out << fmt::format(" {} {} {} 0 0 0", joint.x, joint.y, joint.z);
+      }
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+double vertex_y(const MotionClip& v, Eigen::Index f, BodyVertex b) {
+  return v.point(f, v.index_of(std::string(body_vertex_names()[static_cast<int>(b)]))).y();
+}
+
+Eigen::Vector3d vertex_at(const MotionClip& v, Eigen::Index f, BodyVertex b) {
+  return v.point(f, v.index_of(std::string(body_vertex_names()[static_cast<int>(b)])));
+}
+
+TEST(BodyModel, BandaiLayoutTakeReadsWithoutFlagsAndMapsToAHumanBody) {
+  std::vector<std::string> warnings;
+  const SkeletalMotion motion = parse_bvh(bandai_layout_take(), "bandai.bvh", {}, warnings);
+  EXPECT_DOUBLE_EQ(motion.mm_per_unit, 10.0);  // centimetres, guessed
+  const MotionClip joints = forward_kinematics(motion);
+  const auto mapping = find_vertex_mapping(joints.point_names);
+  ASSERT_TRUE(mapping.has_value());
+  EXPECT_EQ(mapping->name, "bandai-bvh");
+  const MotionClip v = body_vertices(joints, *mapping);
+  ASSERT_EQ(v.points(), 20);
+  using B = BodyVertex;
+  // Offsets summed by hand (cm): Hips at 93.5; Head 93.5 + 15.7 + 9.0 + 16.4 + 6.5 = 141.1,
+  // Neck 134.6, so head_top = 3 · 141.1 − 2 · 134.6 = 154.1; Toes 93.5 − 2.2 − 39.1 − 41.0 −
+  // 7.5 = 3.7, Foot 11.2, so toe = 1.4 · 3.7 − 0.4 · 11.2 = 0.7: 1534 mm tall.
+  EXPECT_NEAR(vertex_y(v, 0, B::HeadTop), 1541.0, 1e-6);
+  EXPECT_NEAR(vertex_y(v, 0, B::LeftToe), 7.0, 1e-6);
+  const double stature = vertex_y(v, 0, B::HeadTop) - vertex_y(v, 0, B::LeftToe);
+  EXPECT_GT(stature, 1500.0);
+  EXPECT_LT(stature, 2000.0);
+  // The pelvis halfway from Hips (935) to Spine (1092), not at Hips' OFFSET added to it.
+  EXPECT_NEAR(vertex_y(v, 0, B::Pelvis), 1013.5, 1e-6);
+  EXPECT_NEAR(vertex_at(v, 2, B::Pelvis).z() - vertex_at(v, 0, B::Pelvis).z(), 60.0, 1e-6);
+  // Left is +X for this facing (the walk goes along +Z); the hand 30 % of the forearm past
+  // the wrist: 1.3 · (935 + 157 + 90 + 130 − 243 − 223) − 0.3 · (935 + 157 + 90 + 130 − 243).
+  EXPECT_GT(vertex_at(v, 0, B::LeftHand).x(), 0.0);
+  EXPECT_LT(vertex_at(v, 0, B::RightHand).x(), 0.0);
+  EXPECT_GT(vertex_at(v, 0, B::LeftHip).x(), 0.0);
+  EXPECT_NEAR(vertex_y(v, 0, B::LeftHand), 1.3 * 846.0 - 0.3 * 1069.0, 1e-6);
+  // Frame 0 stands with the arms down: not an added rest pose, nothing to drop.
+  EXPECT_FALSE(examine_first_frame(joints).is_rest_pose);
+}
+
+// The real takes: the side the names say is the side the walking direction says. The facing
+// is where the pelvis goes (the take walks forward), left = up × facing; the CMU walk is
+// checked the same way, so both mappings put the left hand on the same side of the body.
+class WalkSides : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(WalkSides, LeftVerticesLieLeftOfTheWalkingDirection) {
+  DUET_REQUIRE_DATA(GetParam());
+  std::vector<std::string> warnings;
+  const SkeletalMotion motion = read_bvh(test::data_dir() / GetParam(), {}, warnings);
+  const MotionClip joints = forward_kinematics(motion);
+  const auto mapping = find_vertex_mapping(joints.point_names);
+  ASSERT_TRUE(mapping.has_value());
+  const MotionClip v = body_vertices(joints, *mapping);
+  using B = BodyVertex;
+  const Eigen::Index last = v.frames() - 1;
+  Eigen::Vector3d facing = vertex_at(v, last, B::Pelvis) - vertex_at(v, 1, B::Pelvis);
+  facing.y() = 0.0;
+  ASSERT_GT(facing.norm(), 1000.0) << "a walk of at least a metre";
+  const Eigen::Vector3d left = Eigen::Vector3d::UnitY().cross(facing.normalized());
+  double hand = 0.0;
+  double hip = 0.0;
+  for (Eigen::Index f = 1; f <= last; ++f) {
+    hand += (vertex_at(v, f, B::LeftHand) - vertex_at(v, f, B::RightHand)).dot(left);
+    hip += (vertex_at(v, f, B::LeftHip) - vertex_at(v, f, B::RightHip)).dot(left);
+    // Y up throughout: head above pelvis above both ankles.
+    ASSERT_GT(vertex_y(v, f, B::HeadTop), vertex_y(v, f, B::Pelvis)) << f;
+    ASSERT_GT(vertex_y(v, f, B::Pelvis), vertex_y(v, f, B::LeftAnkle)) << f;
+    ASSERT_GT(vertex_y(v, f, B::Pelvis), vertex_y(v, f, B::RightAnkle)) << f;
+  }
+  EXPECT_GT(hand / static_cast<double>(last), 150.0) << "hands ≥ 15 cm apart, left on the left";
+  EXPECT_GT(hip / static_cast<double>(last), 100.0) << "hip joints ≥ 10 cm apart";
+  const double stature = vertex_y(v, 1, B::HeadTop) -
+                         std::min(vertex_y(v, 1, B::LeftToe), vertex_y(v, 1, B::RightToe));
+  EXPECT_GT(stature, 1450.0);  // walking, so a little below the standing height
+  EXPECT_LT(stature, 2000.0);
+}
+INSTANTIATE_TEST_SUITE_P(Files, WalkSides,
+                         ::testing::Values("cmu/20_04.bvh",
+                                           "bandai/dataset-1/dataset-1_walk_normal_001.bvh",
+                                           "bandai/dataset-2/dataset-2_walk_normal_001.bvh"),
+                         [](const auto& test_info) {
+                           const std::string& file = test_info.param;
+                           if (file.rfind("cmu/", 0) == 0) return std::string("cmu");
+                           return file.find("dataset-1") != std::string::npos
+                                      ? std::string("bandai1")
+                                      : std::string("bandai2");
+                         });
+
+TEST(BodyModel, BandaiStandingTakeIsHumanSized) {
+  const std::string take = "bandai/dataset-1/dataset-1_bow_normal_001.bvh";
+  DUET_REQUIRE_DATA(take);
+  std::vector<std::string> warnings;
+  const SkeletalMotion motion = read_bvh(test::data_dir() / take, {}, warnings);
+  EXPECT_DOUBLE_EQ(motion.mm_per_unit, 10.0);
+  const MotionClip joints = forward_kinematics(motion);
+  EXPECT_FALSE(examine_first_frame(joints).is_rest_pose);
+  const MotionClip v = body_vertices(joints, builtin_vertex_mapping("bandai-bvh"));
+  using B = BodyVertex;
+  // Frame 0 stands before the bow.
+  const double stature = vertex_y(v, 0, B::HeadTop) -
+                         std::min(vertex_y(v, 0, B::LeftToe), vertex_y(v, 0, B::RightToe));
+  EXPECT_GT(stature, 1500.0);
+  EXPECT_LT(stature, 2000.0);
+  // Every file has the same bones (README): thigh 39.08 cm, shin 40.99 cm, both sides.
+  EXPECT_NEAR(distance(v, 0, B::LeftHip, B::LeftKnee), 390.8, 0.5);
+  EXPECT_NEAR(distance(v, 0, B::RightKnee, B::RightAnkle), 409.9, 0.5);
+}
 
 TEST(BodyModel, WeightedAverageAndMissingSource) {
   MotionClip clip;
@@ -152,7 +323,7 @@ TEST(BodyModel, SizeScalesWithHeightAndRoundTrips) {
 
 TEST(BodyModel, MappingFileRoundTrips) {
   test::TempDir dir;
-  for (const char* name : {"cmu-bvh", "cmu-asf", "hhi", "vertices"}) {
+  for (const char* name : {"cmu-bvh", "cmu-asf", "bandai-bvh", "hhi", "vertices"}) {
     const VertexMapping m = builtin_vertex_mapping(name);
     write_vertex_mapping(dir / "m.json", m);
     const VertexMapping back = read_vertex_mapping(dir / "m.json");

@@ -59,14 +59,15 @@ const std::array<BodySegment, kBodySegmentCount>& body_segments();
 /// How each vertex is computed from a clip's points: a weighted average of named points
 /// (weights sum to 1). A vertex with no sources is absent (a partial body, e.g. hhi's 8 joints).
 struct VertexMapping {
-  std::string name;  ///< "cmu-bvh", "cmu-asf", "hhi", or a file's name
+  std::string name;  ///< "cmu-bvh", "cmu-asf", "bandai-bvh", "hhi", or a file's name
   std::array<std::vector<std::pair<std::string, double>>, kBodyVertexCount> sources;
   bool has(BodyVertex v) const { return !sources[static_cast<int>(v)].empty(); }
 };
 
-/// Built-in mappings: "cmu-bvh" (CMU BVH joint names), "cmu-asf" (CMU ASF bone names), "hhi"
-/// (the 8 upper-body joints, named as the point-text reader names them), "vertices" (a clip that
-/// already holds the 20 vertex names). Throws InvalidArgument for an unknown name.
+/// Built-in mappings: "cmu-bvh" (CMU BVH joint names), "cmu-asf" (CMU ASF bone names),
+/// "bandai-bvh" (the Bandai Namco Research Motion Dataset's BVH joint names), "hhi" (the 8
+/// upper-body joints, named as the point-text reader names them), "vertices" (a clip that already
+/// holds the 20 vertex names). Throws InvalidArgument for an unknown name.
 VertexMapping builtin_vertex_mapping(const std::string& name);
 /// The built-in mapping whose point names all occur in `point_names` and that covers the most
 /// vertices; nullopt when none fits.

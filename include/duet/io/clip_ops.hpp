@@ -53,10 +53,12 @@ SceneTransform normalising_transform(const MotionClip& clip, const std::string& 
 struct BodyAxes {
   std::string root, left, right;
 };
-/// The first known set (CMU BVH Hips/LeftUpLeg/RightUpLeg, CMU ASF, body vertices, hhi
+/// The first known set (CMU BVH Hips/LeftUpLeg/RightUpLeg, Bandai Namco BVH Hips/UpperLeg_L/
+/// UpperLeg_R, CMU ASF, body vertices, hhi
 /// torso/shoulders) whose three points are all in `point_names`; none: nullopt.
 std::optional<BodyAxes> known_body_axes(const std::vector<std::string>& point_names);
-/// Chooses root/left/right from the point names it knows (CMU BVH, CMU ASF, hhi, body vertices).
+/// Chooses root/left/right from the point names it knows (CMU BVH, Bandai Namco BVH, CMU ASF,
+/// hhi, body vertices).
 SceneTransform normalising_transform(const MotionClip& clip);
 
 MotionClip transformed(const MotionClip& clip, const SceneTransform& transform);
