@@ -19,9 +19,17 @@ namespace duet {
 /// rate when the written frame time is that rate's reciprocal rounded to its printed digits
 /// (".0083333" gives exactly 120).
 ///
+/// Position channels: added to the joint's OFFSET (skeleton.hpp), except in a file where they
+/// are each joint's whole translation — most non-root joints with position channels and a
+/// nonzero OFFSET hold that OFFSET in every frame (within 1 %), as MotionBuilder-style exports
+/// with 6 channels on every joint do (the Bandai Namco set). There each such joint's OFFSET
+/// becomes its frame-0 translation and its channels the change from it, with a warning, so the
+/// positions are the file's and the bones are not counted twice.
+///
 /// Units: BVH does not state its unit, so mm_per_unit is options.mm_per_unit when given, else
 /// the unit (mm, cm, m, inch, cmu) that makes the rest skeleton's extent closest to 1700 mm,
-/// with a warning in `warnings`.
+/// with a warning in `warnings` (for a file of whole translations, the rest skeleton of its
+/// bones only: the joints whose translation moves, e.g. the hips, are left at their parent).
 ///
 /// Throws ParseError (source_name, 1-based line, what was expected) for malformed input. With
 /// options.lenient, a header frame count larger or smaller than the data and a cut-off last
