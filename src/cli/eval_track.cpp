@@ -145,11 +145,7 @@ void run(const EvalTrackArgs& a) {
             fmt::format("eval track: --drop-first {} leaves no frames of {}", *a.drop_first, path));
       clip = slice_frames(clip, *a.drop_first);
     }
-    MotionClip ordered;
-    ordered.point_names = model.points;
-    ordered.fps = clip.fps;
-    ordered.positions_mm = columns_for_points(clip, model.points, path);
-    clips.emplace_back(path, std::move(ordered));
+    clips.emplace_back(path, clip_for_model_points(clip, model.points, path));
   }
 
   std::vector<TrackingEvaluation> results;  // condition-major

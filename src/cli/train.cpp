@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
+#include "duet/io/body_model.hpp"
 #include "duet/io/error.hpp"
 
 namespace duet::cli {
@@ -43,6 +46,29 @@ Eigen::MatrixXd columns_for_points(const MotionClip& clip, const std::vector<std
     out.middleCols(3 * static_cast<Eigen::Index>(p), 3) =
         clip.positions_mm.middleCols(3 * source, 3);
   }
+  return out;
+}
+
+MotionClip clip_for_model_points(const MotionClip& clip, const std::vector<std::string>& names,
+                                 const std::string& path) {
+  const auto has_all = [&names](const MotionClip& c) {
+    return std::all_of(names.begin(), names.end(),
+                       [&c](const std::string& n) { return c.index_of(n) >= 0; });
+  };
+  const auto& vertex_names = body_vertex_names();
+  const bool model_of_vertices =
+      !names.empty() && std::all_of(names.begin(), names.end(), [&](const std::string& n) {
+        return std::find(vertex_names.begin(), vertex_names.end(), n) != vertex_names.end();
+      });
+  MotionClip source = clip;
+  if (!has_all(clip) && model_of_vertices) {
+    if (const auto mapping = find_vertex_mapping(clip.point_names))
+      source = body_vertices(clip, *mapping);
+  }
+  MotionClip out;
+  out.point_names = names;
+  out.fps = source.fps;
+  out.positions_mm = columns_for_points(source, names, path);
   return out;
 }
 

@@ -31,4 +31,10 @@ MotionClip read_clip_for_model(const std::filesystem::path& path, const MotionRe
 Eigen::MatrixXd columns_for_points(const MotionClip& clip, const std::vector<std::string>& names,
                                    const std::string& path);
 
+/// The clip as a model of points `names` sees it: its own points in that order, or, for a
+/// model of body vertices (train hmm --vertices, or inputs of several skeletons), the clip's
+/// vertices through the built-in mapping its points fit. Throws as columns_for_points.
+MotionClip clip_for_model_points(const MotionClip& clip, const std::vector<std::string>& names,
+                                 const std::string& path);
+
 }  // namespace duet::cli

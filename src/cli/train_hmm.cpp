@@ -7,6 +7,7 @@
 
 #include "command.hpp"
 #include "common.hpp"
+#include "duet/io/body_model.hpp"
 #include "duet/io/error.hpp"
 #include "duet/model/eigenspace.hpp"
 #include "duet/model/gaussian_hmm.hpp"
@@ -32,6 +33,7 @@ struct TrainHmmArgs {
   std::string frame = "body";
   FirstFrameFlags first;
   bool json = false;
+  bool vertices = false;
   MotionReadFlags read;
 };
 
@@ -60,14 +62,33 @@ void run(const TrainHmmArgs& a) {
   for (const std::string& path : a.inputs) {
     PreparedClip prepared = read_prepared_clip(path, a.read, a.fps, a.first);
     dropped.push_back(prepared.dropped_first);
-    MotionClip clip = std::move(prepared.clip);
-    if (!clips.empty()) {
+    clips.push_back(std::move(prepared.clip));
+  }
+  // Inputs named differently (CMU and Bandai Namco BVH, say) pool the body model's vertices,
+  // each through the built-in mapping its points fit.
+  const bool vertices =
+      a.vertices || std::any_of(clips.begin(), clips.end(), [&](const MotionClip& clip) {
+        return clip.point_names != clips.front().point_names;
+      });
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    MotionClip& clip = clips[i];
+    const std::string& path = a.inputs[i];
+    if (vertices) {
+      const auto mapping = find_vertex_mapping(clip.point_names);
+      if (!mapping) {
+        throw InvalidArgument(fmt::format(
+            "{}: no built-in body mapping fits its points (needed to pool inputs whose points "
+            "differ)",
+            path));
+      }
+      clip = body_vertices(clip, *mapping);
+    }
+    if (i > 0) {
       // Every clip is laid out like the first, matching points by name.
       clip.positions_mm = columns_for_points(clip, clips.front().point_names, path);
       clip.point_names = clips.front().point_names;
     }
     total_frames += clip.frames();
-    clips.push_back(std::move(clip));
   }
 
   MotionModelOptions options;
@@ -158,6 +179,10 @@ void setup(CLI::App& root) {
       ->check(CLI::IsMember({"body", "room"}))
       ->capture_default_str();
   add_first_frame_flags(command, args->first);
+  command->add_flag("--vertices", args->vertices,
+                    "pool the body model's 20 vertices (each input through its built-in "
+                    "mapping) rather than the inputs' own points; implied when the inputs' points "
+                    "differ");
   command->add_flag("--json", args->json, "print a JSON summary");
   add_motion_read_flags(command, args->read);
   command->callback([args] { run(*args); });

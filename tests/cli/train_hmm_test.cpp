@@ -76,6 +76,37 @@ TEST(TrainHmmCli, TrainsScoresAndShowsTheHandshakeModel) {
   EXPECT_EQ(shown["eigenspace"]["dims"], summary["dims"]);
 }
 
+// Inputs of two skeletons (CMU and Bandai Namco BVH) pool the body model's vertices, with no
+// flags: each file's unit is inferred, CMU's T-pose is dropped and nothing of the Bandai take
+// (which has none), and the model's points are the 20 vertices. --vertices asks for the same
+// from CMU alone.
+TEST(TrainHmmCli, PoolsTheVerticesOfInputsWithDifferentSkeletons) {
+  const std::string take = "bandai/dataset-1/dataset-1_walk_normal_001.bvh";
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  DUET_REQUIRE_DATA(take);
+  TempDir dir;
+  nlohmann::json summary;
+  ASSERT_EQ(run_json("train hmm --input " + quoted(data_dir() / "cmu" / "18_01.bvh") + " " +
+                         quoted(data_dir() / take) + " --states 4 --iterations 5 --out " +
+                         quoted(dir / "m.json") + " --json",
+                     summary),
+            0);
+  EXPECT_EQ(summary["input_dims"], 60);
+  EXPECT_EQ(summary["drop_first"], nlohmann::json::array({1, 0}));
+  nlohmann::json shown;
+  ASSERT_EQ(run_json("model show " + quoted(dir / "m.json") + " --json", shown), 0);
+  ASSERT_EQ(shown["points"].size(), 20u);
+  EXPECT_EQ(shown["points"][0], "head_top");
+  EXPECT_EQ(shown["points"][19], "right_toe");
+
+  ASSERT_EQ(run_json("train hmm --input " + quoted(data_dir() / "cmu" / "18_01.bvh") +
+                         " --vertices --states 4 --iterations 5 --out " + quoted(dir / "v.json") +
+                         " --json",
+                     summary),
+            0);
+  EXPECT_EQ(summary["input_dims"], 60);
+}
+
 // Every CMU BVH file starts with an added T-pose. Without --drop-first it is found and dropped
 // with a warning naming the file, so the model is the one --drop-first 1 trains, byte for
 // byte; --keep-rest-pose (or an explicit --drop-first 0) keeps it and trains another model.
