@@ -3,12 +3,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <memory>
 
 #include "command.hpp"
 #include "common.hpp"
 #include "duet/io/body_model.hpp"
 #include "duet/io/error.hpp"
+#include "duet/io/motion_file.hpp"
 #include "duet/model/eigenspace.hpp"
 #include "duet/model/gaussian_hmm.hpp"
 #include "duet/model/model_file.hpp"
@@ -54,8 +56,37 @@ void validate_args(const TrainHmmArgs& a) {
   if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
 }
 
-void run(const TrainHmmArgs& a) {
-  validate_args(a);
+// The inputs with every folder replaced by the skeleton and marker files directly in it (BVH,
+// AMC, C3D, TRC; not CSV or text, which a folder of labels and notes also holds), by name.
+std::vector<std::string> expand_folders(const std::vector<std::string>& inputs) {
+  std::vector<std::string> out;
+  for (const std::string& input : inputs) {
+    if (!std::filesystem::is_directory(input)) {
+      out.push_back(input);
+      continue;
+    }
+    std::vector<std::string> files;
+    for (const auto& entry : std::filesystem::directory_iterator(input)) {
+      const std::string format = format_from_extension(entry.path());
+      if (entry.is_regular_file() &&
+          (format == "bvh" || format == "amc" || format == "c3d" || format == "trc")) {
+        files.push_back(entry.path().string());
+      }
+    }
+    if (files.empty()) {
+      throw InvalidArgument(
+          fmt::format("{}: the folder holds no BVH, AMC, C3D or TRC file", input));
+    }
+    std::sort(files.begin(), files.end());
+    out.insert(out.end(), files.begin(), files.end());
+  }
+  return out;
+}
+
+void run(const TrainHmmArgs& args) {
+  validate_args(args);
+  TrainHmmArgs a = args;
+  a.inputs = expand_folders(args.inputs);
   std::vector<MotionClip> clips;
   Eigen::Index total_frames = 0;
   std::vector<Eigen::Index> dropped;
@@ -149,7 +180,11 @@ void setup(CLI::App& root) {
   auto args = std::make_shared<TrainHmmArgs>();
   auto* command = train_command(root)->add_subcommand(
       "hmm", "Fit a PCA eigenspace and a Gaussian HMM of one person's motion (SPEC §4)");
-  command->add_option("--input", args->inputs, "motion files (frames pooled)")->required();
+  command
+      ->add_option("--input", args->inputs,
+                   "motion files or folders of them (frames pooled; a folder: its BVH, AMC, C3D "
+                   "and TRC files)")
+      ->required();
   command->add_option("--fps", args->fps, "resample every input to this rate")
       ->capture_default_str();
   auto* energy = command

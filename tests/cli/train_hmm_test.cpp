@@ -107,6 +107,22 @@ TEST(TrainHmmCli, PoolsTheVerticesOfInputsWithDifferentSkeletons) {
   EXPECT_EQ(summary["input_dims"], 60);
 }
 
+// A folder stands for the motion files in it: the 174 takes of Bandai dataset 1 (its labels,
+// notes and cfg/ are left alone), 31,914 frames (README).
+TEST(TrainHmmCli, AFolderInputIsItsMotionFiles) {
+  DUET_REQUIRE_DATA("bandai/dataset-1");
+  TempDir dir;
+  nlohmann::json summary;
+  ASSERT_EQ(run_json("train hmm --input " + quoted(data_dir() / "bandai" / "dataset-1") +
+                         " --vertices --states 2 --iterations 2 --out " + quoted(dir / "m.json") +
+                         " --json",
+                     summary),
+            0);
+  EXPECT_EQ(summary["inputs"].size(), 174u);
+  EXPECT_EQ(summary["frames"], 31914);
+  EXPECT_EQ(summary["drop_first"], 0);
+}
+
 // Every CMU BVH file starts with an added T-pose. Without --drop-first it is found and dropped
 // with a warning naming the file, so the model is the one --drop-first 1 trains, byte for
 // byte; --keep-rest-pose (or an explicit --drop-first 0) keeps it and trains another model.
