@@ -3,11 +3,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <memory>
 
 #include "command.hpp"
 #include "common.hpp"
+#include "duet/io/body_model.hpp"
 #include "duet/io/error.hpp"
+#include "duet/io/motion_file.hpp"
 #include "duet/model/eigenspace.hpp"
 #include "duet/model/gaussian_hmm.hpp"
 #include "duet/model/model_file.hpp"
@@ -32,6 +35,7 @@ struct TrainHmmArgs {
   std::string frame = "body";
   FirstFrameFlags first;
   bool json = false;
+  bool vertices = false;
   MotionReadFlags read;
 };
 
@@ -52,22 +56,70 @@ void validate_args(const TrainHmmArgs& a) {
   if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
 }
 
-void run(const TrainHmmArgs& a) {
-  validate_args(a);
+// The inputs with every folder replaced by the skeleton and marker files directly in it (BVH,
+// AMC, C3D, TRC; not CSV or text, which a folder of labels and notes also holds), by name.
+std::vector<std::string> expand_folders(const std::vector<std::string>& inputs) {
+  std::vector<std::string> out;
+  for (const std::string& input : inputs) {
+    if (!std::filesystem::is_directory(input)) {
+      out.push_back(input);
+      continue;
+    }
+    std::vector<std::string> files;
+    for (const auto& entry : std::filesystem::directory_iterator(input)) {
+      const std::string format = format_from_extension(entry.path());
+      if (entry.is_regular_file() &&
+          (format == "bvh" || format == "amc" || format == "c3d" || format == "trc")) {
+        files.push_back(entry.path().string());
+      }
+    }
+    if (files.empty()) {
+      throw InvalidArgument(
+          fmt::format("{}: the folder holds no BVH, AMC, C3D or TRC file", input));
+    }
+    std::sort(files.begin(), files.end());
+    out.insert(out.end(), files.begin(), files.end());
+  }
+  return out;
+}
+
+void run(const TrainHmmArgs& args) {
+  validate_args(args);
+  TrainHmmArgs a = args;
+  a.inputs = expand_folders(args.inputs);
   std::vector<MotionClip> clips;
   Eigen::Index total_frames = 0;
   std::vector<Eigen::Index> dropped;
   for (const std::string& path : a.inputs) {
     PreparedClip prepared = read_prepared_clip(path, a.read, a.fps, a.first);
     dropped.push_back(prepared.dropped_first);
-    MotionClip clip = std::move(prepared.clip);
-    if (!clips.empty()) {
+    clips.push_back(std::move(prepared.clip));
+  }
+  // Inputs named differently (CMU and Bandai Namco BVH, say) pool the body model's vertices,
+  // each through the built-in mapping its points fit.
+  const bool vertices =
+      a.vertices || std::any_of(clips.begin(), clips.end(), [&](const MotionClip& clip) {
+        return clip.point_names != clips.front().point_names;
+      });
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    MotionClip& clip = clips[i];
+    const std::string& path = a.inputs[i];
+    if (vertices) {
+      const auto mapping = find_vertex_mapping(clip.point_names);
+      if (!mapping) {
+        throw InvalidArgument(fmt::format(
+            "{}: no built-in body mapping fits its points (needed to pool inputs whose points "
+            "differ)",
+            path));
+      }
+      clip = body_vertices(clip, *mapping);
+    }
+    if (i > 0) {
       // Every clip is laid out like the first, matching points by name.
       clip.positions_mm = columns_for_points(clip, clips.front().point_names, path);
       clip.point_names = clips.front().point_names;
     }
     total_frames += clip.frames();
-    clips.push_back(std::move(clip));
   }
 
   MotionModelOptions options;
@@ -128,7 +180,11 @@ void setup(CLI::App& root) {
   auto args = std::make_shared<TrainHmmArgs>();
   auto* command = train_command(root)->add_subcommand(
       "hmm", "Fit a PCA eigenspace and a Gaussian HMM of one person's motion (SPEC §4)");
-  command->add_option("--input", args->inputs, "motion files (frames pooled)")->required();
+  command
+      ->add_option("--input", args->inputs,
+                   "motion files or folders of them (frames pooled; a folder: its BVH, AMC, C3D "
+                   "and TRC files)")
+      ->required();
   command->add_option("--fps", args->fps, "resample every input to this rate")
       ->capture_default_str();
   auto* energy = command
@@ -158,6 +214,10 @@ void setup(CLI::App& root) {
       ->check(CLI::IsMember({"body", "room"}))
       ->capture_default_str();
   add_first_frame_flags(command, args->first);
+  command->add_flag("--vertices", args->vertices,
+                    "pool the body model's 20 vertices (each input through its built-in "
+                    "mapping) rather than the inputs' own points; implied when the inputs' points "
+                    "differ");
   command->add_flag("--json", args->json, "print a JSON summary");
   add_motion_read_flags(command, args->read);
   command->callback([args] { run(*args); });
