@@ -65,21 +65,46 @@ TrainingPair turned_copy(const TrainingPair& pair) {
   return TrainingPair{transformed(pair.a, half_turn), transformed(pair.b, half_turn)};
 }
 
+namespace {
+// Per frame, the ground position (x, z; y = 0) of the mean of the clip's points.
+std::vector<Eigen::Vector3d> ground_track(const MotionClip& clip) {
+  std::vector<Eigen::Vector3d> track;
+  const Eigen::Index points = clip.points();
+  for (Eigen::Index t = 0; t < clip.frames(); ++t) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (Eigen::Index q = 0; q < points; ++q)
+      sum += clip.positions_mm.row(t).segment<3>(3 * q).transpose();
+    Eigen::Vector3d mean = sum / static_cast<double>(std::max<Eigen::Index>(1, points));
+    mean.y() = 0.0;
+    track.push_back(mean);
+  }
+  return track;
+}
+}  // namespace
+
 std::vector<TrainingPair> with_turned_copies(const std::vector<TrainingPair>& pairs,
                                              TurnedCopies which) {
   std::vector<TrainingPair> out = pairs;
   if (which == TurnedCopies::None) return out;
-  std::vector<Eigen::Vector3d> a_positions;
-  for (const auto& pair : pairs) a_positions.push_back(mean_ground_position(pair.a));
+  std::vector<std::vector<Eigen::Vector3d>> a_tracks;
+  for (const auto& pair : pairs) a_tracks.push_back(ground_track(pair.a));
   for (const auto& pair : pairs) {
     TrainingPair copy = turned_copy(pair);
     if (which == TurnedCopies::Missing) {
-      const Eigen::Vector3d a = mean_ground_position(copy.a);
+      // Covered: some recorded A, at some frame, stood within half this pair's A–B distance of
+      // where the copy's A stands at some frame. Frames, not means: in a pull both people travel,
+      // and a copy whose A walks where the recorded A walked would answer from the wrong side.
       const double reach =
           0.5 * (mean_ground_position(pair.a) - mean_ground_position(pair.b)).norm();
-      const bool covered =
-          std::any_of(a_positions.begin(), a_positions.end(),
-                      [&](const Eigen::Vector3d& p) { return (p - a).norm() <= reach; });
+      bool covered = false;
+      for (const Eigen::Vector3d& c : ground_track(copy.a)) {
+        for (const auto& track : a_tracks) {
+          covered = std::any_of(track.begin(), track.end(),
+                                [&](const Eigen::Vector3d& p) { return (p - c).norm() <= reach; });
+          if (covered) break;
+        }
+        if (covered) break;
+      }
       if (covered) continue;
     }
     out.push_back(std::move(copy));

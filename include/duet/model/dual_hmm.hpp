@@ -62,12 +62,13 @@ struct TrainingPair {
 /// on which side of the room each person takes, but a room-frame model only knows the sides its
 /// training pairs took: where they all stood one way round, a new person who stands the other way
 /// is answered from the wrong side of the room. `Missing` adds the copy of a pair only where no
-/// training pair's A stands within half that pair's A–B distance of the copy's A (the training
-/// pairs do not already cover the layout); `All` adds every copy; `None` trains on the pairs as
-/// given. Only the Room frame uses them (in the Relative frame a copy is the pair itself). The
-/// copies join the training frames that the neighbour synthesis searches; the eigenspaces, λ and
-/// the states' clusters are learnt from the recorded pairs alone (the trellis stays the thesis's
-/// model of the pairs as given).
+/// training pair's A, at any frame, stood within half that pair's mean A–B distance of where the
+/// copy's A stands at any frame (the training pairs do not already cover the layout; in a pull,
+/// where both people travel, the turned A walks where the recorded A walked, and is left out);
+/// `All` adds every copy; `None` trains on the pairs as given. Only the Room frame uses them (in
+/// the Relative frame a copy is the pair itself). The copies join the training frames that the
+/// neighbour synthesis searches; the eigenspaces, λ and the states' clusters are learnt from the
+/// recorded pairs alone (the trellis stays the thesis's model of the pairs as given).
 enum class TurnedCopies { None, Missing, All };
 /// "none" | "missing" | "all"; InvalidArgument otherwise.
 TurnedCopies parse_turned_copies(const std::string& name);
