@@ -41,15 +41,20 @@ std::vector<std::string> make_point_names_unique(std::vector<std::string>& names
   // For each repeated name, in the order of its first repeat: its renamed copies.
   std::vector<std::string> order;
   std::map<std::string, std::vector<std::string>> renamed;
+  // The next suffix to try per name: starting each repeat at _2 again made a label repeated n
+  // times cost n² tries (a fuzzed C3D file with 65 535 equal labels took seconds).
+  std::map<std::string, std::size_t> next_suffix;
   for (auto& name : names) {
     if (taken.insert(name).second) continue;
     auto& copies = renamed[name];
     if (copies.empty()) order.push_back(name);
+    std::size_t& k = next_suffix.try_emplace(name, 2).first->second;
     std::string candidate;
-    for (std::size_t k = 2;; ++k) {
+    for (;; ++k) {
       candidate = fmt::format("{}_{}", name, k);
       if (!original.contains(candidate) && !taken.contains(candidate)) break;
     }
+    ++k;
     taken.insert(candidate);
     copies.push_back(candidate);
     name = candidate;

@@ -184,5 +184,21 @@ INSTANTIATE_TEST_SUITE_P(
                    {"A_2", "A", "A_2_2", "A_3"},
                    {"A_2 (2x: A_2_2)", "A (2x: A_3)"}}));
 
+// A fuzzed C3D file labelled 65 535 points alike; each repeat used to try every suffix from _2
+// again. The names are still the smallest free suffixes, in order.
+TEST(UniqueNamesAtScale, ManyRepeatsOfOneLabelAreNumberedInOrder) {
+  std::vector<std::string> names(65535, "P");
+  names[3] = "P_5";  // a real name on the way is skipped, as above
+  const auto report = make_point_names_unique(names);
+  ASSERT_EQ(report.size(), 1u);
+  EXPECT_EQ(names[0], "P");
+  EXPECT_EQ(names[1], "P_2");
+  EXPECT_EQ(names[2], "P_3");
+  EXPECT_EQ(names[3], "P_5");
+  EXPECT_EQ(names[4], "P_4");
+  EXPECT_EQ(names[5], "P_6");
+  EXPECT_EQ(names.back(), "P_65535");
+}
+
 }  // namespace
 }  // namespace duet
