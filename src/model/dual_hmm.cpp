@@ -42,30 +42,6 @@ std::string to_string(TurnedCopies copies) {
 }
 
 namespace {
-// The mean ground position (x, z; y = 0) of every point of `clip` over its frames.
-Eigen::Vector3d mean_ground_position(const MotionClip& clip) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  const Eigen::Index points = clip.points();
-  for (Eigen::Index t = 0; t < clip.frames(); ++t)
-    for (Eigen::Index q = 0; q < points; ++q)
-      sum += clip.positions_mm.row(t).segment<3>(3 * q).transpose();
-  const double count = static_cast<double>(std::max<Eigen::Index>(1, clip.frames() * points));
-  Eigen::Vector3d mean = sum / count;
-  mean.y() = 0.0;
-  return mean;
-}
-}  // namespace
-
-TrainingPair turned_copy(const TrainingPair& pair) {
-  const Eigen::Vector3d mid = 0.5 * (mean_ground_position(pair.a) + mean_ground_position(pair.b));
-  // x' = R x + t with R a half turn about Y and t = 2·mid keeps the midpoint where it is.
-  SceneTransform half_turn;
-  half_turn.rotation = Eigen::Vector3d(-1.0, 1.0, -1.0).asDiagonal();
-  half_turn.translation_mm = 2.0 * mid;
-  return TrainingPair{transformed(pair.a, half_turn), transformed(pair.b, half_turn)};
-}
-
-namespace {
 // Per frame, the ground position (x, z; y = 0) of the mean of the clip's points.
 std::vector<Eigen::Vector3d> ground_track(const MotionClip& clip) {
   std::vector<Eigen::Vector3d> track;
@@ -80,7 +56,23 @@ std::vector<Eigen::Vector3d> ground_track(const MotionClip& clip) {
   }
   return track;
 }
+
+// The mean ground position of every point of `clip` over its frames (the mean of its track).
+Eigen::Vector3d mean_ground_position(const MotionClip& clip) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : ground_track(clip)) sum += p;
+  return sum / static_cast<double>(std::max<Eigen::Index>(1, clip.frames()));
+}
 }  // namespace
+
+TrainingPair turned_copy(const TrainingPair& pair) {
+  const Eigen::Vector3d mid = 0.5 * (mean_ground_position(pair.a) + mean_ground_position(pair.b));
+  // x' = R x + t with R a half turn about Y and t = 2·mid keeps the midpoint where it is.
+  SceneTransform half_turn;
+  half_turn.rotation = Eigen::Vector3d(-1.0, 1.0, -1.0).asDiagonal();
+  half_turn.translation_mm = 2.0 * mid;
+  return TrainingPair{transformed(pair.a, half_turn), transformed(pair.b, half_turn)};
+}
 
 std::vector<TrainingPair> with_turned_copies(const std::vector<TrainingPair>& pairs,
                                              TurnedCopies which) {
