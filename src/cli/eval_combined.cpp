@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <memory>
+#include <utility>
 
 #include "command.hpp"
 #include "common.hpp"
@@ -22,6 +23,7 @@
 #include "eval.hpp"
 #include "plot.hpp"
 #include "response_common.hpp"
+#include "tracker_flags.hpp"
 #include "train.hpp"
 
 namespace duet::cli {
@@ -130,10 +132,8 @@ ParsedLists validate(const EvalCombinedArgs& a) {
   if (a.iterations < 1) problems.push_back("--iterations must be ≥ 1");
   if (a.track_frames < 0)
     problems.push_back(fmt::format("--track-frames must be ≥ 0, got {}", a.track_frames));
-  if (a.layers < 1 || a.layers > 100)
-    problems.push_back(fmt::format("--layers must be in 1..100, got {}", a.layers));
-  if (a.particles < 2 || a.particles > 100000)
-    problems.push_back(fmt::format("--particles must be in 2..100000, got {}", a.particles));
+  for (std::string& p : annealing_flag_problems(a.layers, a.particles))
+    problems.push_back(std::move(p));
   if (a.threads < 0) problems.push_back(fmt::format("--threads must be ≥ 0, got {}", a.threads));
   if (!(a.noise >= 0.0 && a.noise <= 1.0))
     problems.push_back(fmt::format("--noise is a flip probability in [0, 1], got {}", a.noise));

@@ -52,11 +52,21 @@ void add_tracker_flags(CLI::App* command, TrackerFlags& flags) {
                                   t.annealing.survival_rate));
 }
 
+std::vector<std::string> annealing_flag_problems(int layers, int particles) {
+  std::vector<std::string> problems;
+  if (layers < 1 || layers > AnnealingOptions::kMaxLayers)
+    problems.push_back(
+        fmt::format("--layers must be in 1..{}, got {}", AnnealingOptions::kMaxLayers, layers));
+  if (particles < AnnealingOptions::kMinParticles || particles > AnnealingOptions::kMaxParticles)
+    problems.push_back(fmt::format("--particles must be in {}..{}, got {}",
+                                   AnnealingOptions::kMinParticles, AnnealingOptions::kMaxParticles,
+                                   particles));
+  return problems;
+}
+
 void check_tracker_flags(const TrackerFlags& flags, std::string& problems) {
-  if (flags.layers < 1 || flags.layers > 100)
-    problems += fmt::format("; --layers must be in 1..100, got {}", flags.layers);
-  if (flags.particles < 2 || flags.particles > 100000)
-    problems += fmt::format("; --particles must be in 2..100000, got {}", flags.particles);
+  for (const std::string& p : annealing_flag_problems(flags.layers, flags.particles))
+    problems += "; " + p;
   if (flags.threads < 0)
     problems += fmt::format("; --threads must be ≥ 0 (0 = all cores), got {}", flags.threads);
   const BodyTrackerOptions& t = flags.tuning;

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "duet/track/body_tracker.hpp"
 
@@ -26,5 +27,8 @@ struct TrackerFlags {
 void add_tracker_flags(CLI::App* command, TrackerFlags& flags);
 /// Appends "; …" for every setting out of range.
 void check_tracker_flags(const TrackerFlags& flags, std::string& problems);
+/// --layers and --particles against the annealing filter's own bounds (AnnealingOptions), one
+/// message each; empty when both are inside.
+std::vector<std::string> annealing_flag_problems(int layers, int particles);
 
 }  // namespace duet::cli

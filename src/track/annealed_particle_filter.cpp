@@ -34,10 +34,11 @@ Particle ParticleModel::estimate(const std::vector<Particle>& particles,
 
 void AnnealingOptions::validate() const {
   std::string problems;
-  if (layers < 1 || layers > 1000)
-    problems += fmt::format("; layers must be in 1..1000, got {}", layers);
-  if (particles < 2 || particles > 1000000) {
-    problems += fmt::format("; particles must be in 2..1000000, got {}", particles);
+  if (layers < 1 || layers > kMaxLayers)
+    problems += fmt::format("; layers must be in 1..{}, got {}", kMaxLayers, layers);
+  if (particles < kMinParticles || particles > kMaxParticles) {
+    problems += fmt::format("; particles must be in {}..{}, got {}", kMinParticles, kMaxParticles,
+                            particles);
   }
   if (!(survival_rate > 0.0 && survival_rate < 1.0)) {
     problems += fmt::format("; survival rate must be in (0, 1), got {}", survival_rate);

@@ -416,7 +416,7 @@ TEST_F(SegmentCli, EvalCombinedRefusesBadOptionsTogetherWithoutOutput) {
       << text;
   EXPECT_TRUE(contains(text, "--split: 'y'")) << text;
   EXPECT_TRUE(contains(text, "tracking needs body-frame models")) << text;
-  EXPECT_TRUE(contains(text, "--particles must be in 2..100000, got 1")) << text;
+  EXPECT_TRUE(contains(text, "--particles must be in 2..1000000, got 1")) << text;
   EXPECT_TRUE(fs::is_empty(out.path()));
 }
 

@@ -50,6 +50,10 @@ class ParticleModel {
 /// diffusion sigma at layer m is base_sigma · sigma_decay^(M−1−m), so noise shrinks as the
 /// annealing proceeds towards layer 0.
 struct AnnealingOptions {
+  /// The bounds validate() checks; the command line reports the same ones under its flag names.
+  static constexpr int kMaxLayers = 1000;
+  static constexpr int kMinParticles = 2;
+  static constexpr int kMaxParticles = 1000000;
   int layers = 10;      ///< M (thesis: 10)
   int particles = 256;  ///< N per layer (thesis: 256)
   double survival_rate = 0.5;
