@@ -20,7 +20,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message; its own codes (105 for a value outside a set, 106 for a missing
+    // option, …) become the one status for bad usage. --help and --version stay 0.
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const duet::ParseError& e) {
     fmt::print(stderr, "duet: error: {}\n", e.what());
     return 3;

@@ -195,5 +195,25 @@ TEST(TrainHmmCli, BadOptionsAreRefusedTogether) {
   EXPECT_FALSE(std::filesystem::exists(dir / "m.duet"));
 }
 
+// A flag value outside its set, or a missing option, is bad usage: exit 2, nothing written.
+TEST(TrainHmmCli, FlagParsingErrorsExitTwoAndWriteNothing) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  TempDir dir;
+  std::string output;
+  const std::string input = quoted(data_dir() / "cmu" / "18_01.bvh");
+  EXPECT_EQ(run_command(quoted(duet_binary()) + " train dual --pair " + input + " " + input +
+                            " --turned-copies sideways --out " + quoted(dir / "d.duet") + " 2>&1",
+                        &output),
+            2)
+      << output;
+  EXPECT_NE(output.find("--turned-copies"), std::string::npos) << output;
+  EXPECT_EQ(run_command(quoted(duet_binary()) + " train hmm --input " + input + " 2>&1", &output),
+            2)
+      << output;
+  EXPECT_NE(output.find("is required"), std::string::npos) << output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "d.duet"));
+  EXPECT_EQ(run_command(quoted(duet_binary()) + " --version > /dev/null", &output), 0);
+}
+
 }  // namespace
 }  // namespace duet
