@@ -29,7 +29,8 @@ int frame_count(const fs::path& video, cv::Size* size) {
 }
 
 TEST(DemoCli, QuickRunWritesEverythingItPromises) {
-  DUET_REQUIRE_DATA("cmu/22_14.bvh");
+  DUET_REQUIRE_DATA("cmu/18_06.bvh");
+  DUET_REQUIRE_DATA("cmu/19_04.bvh");
   DUET_REQUIRE_DATA("video/vtest.avi");
   TempDir dir;
   const fs::path out = dir / "demo";
@@ -43,10 +44,14 @@ TEST(DemoCli, QuickRunWritesEverythingItPromises) {
   const auto& headline = summary.at("headline");
   const int frames = headline.at("frames").get<int>();
   EXPECT_EQ(frames, 24);  // --quick runs 24 held-out frames
+  EXPECT_EQ(headline.at("scene"), "pull");
+  EXPECT_EQ(summary.at("configuration").at("held-out pair"), "18_06 / 19_06");
+  EXPECT_EQ(summary.at("configuration").at("training pair"), "18_04 / 19_04");
   for (const char* key :
        {"tracking error mean (mm)", "response error, live windowed (mm)",
         "response error, standard (mm)", "response error, windowed (mm)",
-        "baseline: mean pose (mm)", "baseline: nearest neighbour (mm)", "live loop frames/s"}) {
+        "baseline: mean pose (mm)", "baseline: nearest neighbour (mm)", "live loop frames/s",
+        "contact distance, true B (mm)", "contact distance, live B (mm)"}) {
     const double v = headline.at(key).get<double>();
     EXPECT_TRUE(std::isfinite(v) && v > 0.0) << key << " = " << v;
   }
@@ -84,8 +89,45 @@ TEST(DemoCli, QuickRunWritesEverythingItPromises) {
   const std::string report = read_text(out / "report.html");
   EXPECT_THAT(report, ::testing::HasSubstr("DUET_DATA"));
   EXPECT_THAT(report, ::testing::Not(::testing::HasSubstr("src=\"http")));
+  EXPECT_THAT(report, ::testing::HasSubstr("Contact: A's"));
   const std::string viewer = read_text(out / "viewer.html");
   EXPECT_THAT(viewer, ::testing::HasSubstr("DUET_DATA"));
+  EXPECT_THAT(viewer, ::testing::HasSubstr("B (true)"));
+  // The split says where B's error lies: placement and pose are parts of one error, so neither
+  // exceeds the whole by more than the other.
+  const auto& split =
+      summary.at("error split of B (live windowed, and the baselines)").at("live windowed");
+  const double whole = headline.at("response error, live windowed (mm)").get<double>();
+  EXPECT_GT(split.at("placement (mm)").get<double>(), 0.0);
+  EXPECT_LE(split.at("pose (mm)").get<double>(), whole + split.at("placement (mm)").get<double>());
+}
+
+TEST(DemoCli, SquatsSceneHoldsOutTheSecondHalf) {
+  DUET_REQUIRE_DATA("cmu/22_14.bvh");
+  DUET_REQUIRE_DATA("video/vtest.avi");
+  TempDir dir;
+  const fs::path out = dir / "demo";
+  std::string output;
+  ASSERT_EQ(run_command("'" + duet_binary().string() +
+                            "' demo --scene squats --quick --json --out '" + out.string() + "'",
+                        &output),
+            0)
+      << output;
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  EXPECT_EQ(summary.at("headline").at("scene"), "squats");
+  EXPECT_EQ(summary.at("configuration").at("training pair"), "22_14 / 23_14 [:half]");
+  EXPECT_EQ(summary.at("headline").at("frames").get<int>(), 24);
+}
+
+TEST(DemoCli, AnUnknownSceneIsAFlagError) {
+  TempDir dir;
+  std::string output;
+  EXPECT_EQ(run_command("'" + duet_binary().string() + "' demo --scene tango --out '" +
+                            (dir / "demo").string() + "'",
+                        &output),
+            2);
+  EXPECT_THAT(output, ::testing::HasSubstr("--scene"));
+  EXPECT_FALSE(fs::exists(dir / "demo"));
 }
 
 }  // namespace
