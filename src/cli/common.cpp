@@ -96,6 +96,15 @@ bool is_video_path(const std::filesystem::path& path) {
 
 void warn(const std::string& message) { fmt::print(stderr, "duet: warning: {}\n", message); }
 
+std::unique_ptr<VideoFileWriter> open_video(const std::filesystem::path& path, double fps,
+                                            cv::Size size, bool colour) {
+  auto video = std::make_unique<VideoFileWriter>(path, fps, size, colour);
+  if (video->fell_back())
+    warn(fmt::format("no MP4 codec opened; writing Motion-JPEG to {} instead of {}",
+                     video->path().string(), path.string()));
+  return video;
+}
+
 ProgressBar::ProgressBar(std::string label, long total)
     : label_(std::move(label)), total_(total > 0 ? total : 1), tty_(::isatty(2) != 0) {}
 

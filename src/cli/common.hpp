@@ -14,6 +14,7 @@
 #include "duet/io/body_model.hpp"
 #include "duet/io/clip_preparation.hpp"
 #include "duet/io/motion_file.hpp"
+#include "duet/vision/video_io.hpp"
 
 namespace duet::cli {
 
@@ -53,6 +54,10 @@ bool is_video_path(const std::filesystem::path& path);
 
 void print_json(const nlohmann::json& value);
 void warn(const std::string& message);  ///< "duet: warning: …" on standard error
+/// A VideoFileWriter for `path`, with a warning when no MP4 codec opened and the video went to
+/// `<stem>.avi` instead.
+std::unique_ptr<VideoFileWriter> open_video(const std::filesystem::path& path, double fps,
+                                            cv::Size size, bool colour = true);
 
 /// A one-line progress bar on standard error, redrawn in place when it is a terminal and
 /// printed at most every 10 % otherwise. Cheap enough to call every frame.

@@ -31,7 +31,6 @@
 #include "duet/render/compositor.hpp"
 #include "duet/vision/camera.hpp"
 #include "duet/vision/video_io.hpp"
-#include "video_output.hpp"
 
 namespace duet::cli {
 namespace {
@@ -197,7 +196,7 @@ void run(const CompositeArgs& a) {
   const long video_frames = video.frame_count();
   const long expected = video_frames >= 0 ? std::min(video_frames, motion_limit) : motion_limit;
 
-  VideoOutput output(a.out, fps, size);
+  const auto output = open_video(a.out, fps, size);
   std::unique_ptr<AtomicOutputPath> frames_dir;
   if (!a.frames_dir.empty()) {
     frames_dir = std::make_unique<AtomicOutputPath>(fs::path(a.frames_dir));
@@ -237,7 +236,7 @@ void run(const CompositeArgs& a) {
                           static_cast<double>(layers.image.total());
     occluded_fraction += static_cast<double>(cv::countNonZero(layers.occluded)) /
                          static_cast<double>(layers.image.total());
-    output.write(layers.image);
+    output->write(layers.image);
     if (frames_dir) {
       const fs::path file = frames_dir->temporary() / fmt::format("frame_{:06d}.png", frames);
       if (!cv::imwrite(file.string(), layers.image))
@@ -275,10 +274,10 @@ void run(const CompositeArgs& a) {
     if (fs::is_directory(a.frames_dir)) fs::remove_all(a.frames_dir);
     frames_dir->commit();
   }
-  output.commit();
-  const std::string written = output.path().string();
-  fmt::print(stderr, "composite: {} frames to {} ({}, {})\n", frames, written, output.codec_name(),
-             output.fourcc());
+  output->commit();
+  const std::string written = output->path().string();
+  fmt::print(stderr, "composite: {} frames to {} ({}, {})\n", frames, written, output->codec_name(),
+             output->fourcc());
   if (a.json) {
     const double n = static_cast<double>(frames);
     print_json(
@@ -287,8 +286,8 @@ void run(const CompositeArgs& a) {
          {"width", camera.width},
          {"height", camera.height},
          {"out", written},
-         {"codec", output.fourcc()},
-         {"codec_name", output.codec_name()},
+         {"codec", output->fourcc()},
+         {"codec_name", output->codec_name()},
          {"frames_dir", a.frames_dir.empty() ? nlohmann::json() : nlohmann::json(a.frames_dir)},
          {"video_frames", video_frames},
          {"character_frames", character.frames()},

@@ -30,6 +30,7 @@
 #include "command.hpp"
 #include "common.hpp"
 #include "duet/decode/evaluation.hpp"
+#include "duet/io/atomic_file.hpp"
 #include "duet/io/bvh.hpp"
 #include "duet/io/clip_preparation.hpp"
 #include "duet/io/error.hpp"
@@ -46,7 +47,6 @@
 #include "response_common.hpp"
 #include "scene.hpp"
 #include "train.hpp"
-#include "video_output.hpp"
 #include "viewer_page.hpp"
 
 namespace duet::cli {
@@ -178,7 +178,7 @@ void render_footage(const MotionClip& a_vertices, const Camera& full_camera, con
   look.shading.colour = cv::Vec3b(70, 70, 170);  // A: a red figure (BGR)
   const Compositor renderer(camera, look);
   CompositeLayers layers;
-  VideoOutput video(out, kFps, cv::Size(camera.width, camera.height));
+  const auto video = open_video(out, kFps, cv::Size(camera.width, camera.height));
   std::vector<TruncatedCone> cones;
   cv::Mat frame;
   ProgressBar progress("footage", static_cast<long>(a_vertices.frames()));
@@ -191,11 +191,11 @@ void render_footage(const MotionClip& a_vertices, const Camera& full_camera, con
       cv::resize(frame, frame, cv::Size(full_camera.width, full_camera.height));
     body_cones(body_vertex_matrix(a_vertices, f), size, cones);
     renderer.composite(frame(kCrop).clone(), cones, {}, cv::Mat(), layers);
-    video.write(layers.image);
+    video->write(layers.image);
     progress.update(static_cast<long>(f + 1));
   }
   progress.finish();
-  video.commit();
+  video->commit();
 }
 
 std::unique_ptr<BackgroundSubtractor> street_background(const fs::path& vtest) {
@@ -444,7 +444,8 @@ void run(const DemoArgs& args) {
 
   const Eigen::Index test_frames = clips.a_test.frames();
   FrameSource source(footage);
-  VideoOutput composite(out / "composite.mp4", kFps, cv::Size(camera.width, camera.height));
+  const auto composite =
+      open_video(out / "composite.mp4", kFps, cv::Size(camera.width, camera.height));
   std::vector<LiveFrame> done;
   cv::Mat frame;
   ProgressBar progress("live", static_cast<long>(test_frames));
@@ -463,8 +464,8 @@ void run(const DemoArgs& args) {
     cv::imwrite(still.string(), done[f].composite);
     stills.push_back({still.string(), fmt::format("composite, frame {}", f)});
   }
-  for (const auto& f : done) composite.write(f.composite);
-  composite.commit();
+  for (const auto& f : done) composite->write(f.composite);
+  composite->commit();
 
   // 4. Measurements, in the dual model's frame.
   step(4, "measuring tracking and response error against the held-out truth");
@@ -605,7 +606,7 @@ void run(const DemoArgs& args) {
         {"window", config.window},
         {"video",
          fmt::format("{}x{} crop of vtest.avi at {} fps", camera.width, camera.height, kFps)},
-        {"composite codec", composite.codec_name()},
+        {"composite codec", composite->codec_name()},
         {"wall time (s)", wall_s}}}};
   ReportContent content;
   content.title = "duet demo";
@@ -656,7 +657,7 @@ void run(const DemoArgs& args) {
   nlohmann::json summary = metrics;
   summary["files"] = {{"report", (out / "report.html").string()},
                       {"viewer", (out / "viewer.html").string()},
-                      {"composite", composite.path().string()},
+                      {"composite", composite->path().string()},
                       {"footage", footage.string()},
                       {"b_csv", (out / "b_generated.csv").string()},
                       {"b_bvh", (out / "b_generated.bvh").string()},

@@ -34,15 +34,12 @@ struct SilhouettesArgs {
   bool json = false;
 };
 
-// The video codec for an output name, or 0 for a folder of PNGs.
-int video_fourcc(const std::filesystem::path& out) {
+// A video output (VideoFileWriter picks its codec by the name), or else a folder of PNGs.
+bool is_video_output(const std::filesystem::path& out) {
   std::string ext = out.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".avi") return cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
-  if (ext == ".mp4") return cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-  if (ext == ".mkv") return cv::VideoWriter::fourcc('F', 'F', 'V', '1');
-  return 0;
+  return ext == ".avi" || ext == ".mp4" || ext == ".mkv";
 }
 
 void validate(const SilhouettesArgs& a) {
@@ -90,16 +87,13 @@ void run(const SilhouettesArgs& a) {
   FrameSource source(a.video);  // fails early, before training, on an unreadable video
   auto model = trained_model(a);
   const std::filesystem::path out_path(a.out);
-  const int fourcc = video_fourcc(out_path);
-  AtomicOutputPath out(out_path);
-  cv::VideoWriter writer;
-  if (fourcc != 0) {
-    const double fps = source.fps() > 0 ? source.fps() : 30.0;
-    if (!writer.open(out.temporary().string(), fourcc, fps, source.size(), false)) {
-      throw IoError(fmt::format("{}: cannot open a video writer for it", a.out));
-    }
+  std::unique_ptr<VideoFileWriter> video;
+  std::unique_ptr<AtomicOutputPath> folder;
+  if (is_video_output(out_path)) {
+    video = open_video(out_path, source.fps() > 0 ? source.fps() : 30.0, source.size(), false);
   } else {
-    std::filesystem::create_directories(out.temporary());
+    folder = std::make_unique<AtomicOutputPath>(out_path);
+    std::filesystem::create_directories(folder->temporary());
   }
   long total = source.frame_count();
   if (a.max_frames > 0) total = total > 0 ? std::min(total, a.max_frames) : a.max_frames;
@@ -112,10 +106,10 @@ void run(const SilhouettesArgs& a) {
     model->silhouette(frame, mask);
     foreground_fraction +=
         static_cast<double>(cv::countNonZero(mask)) / static_cast<double>(mask.total());
-    if (fourcc != 0) {
-      writer.write(mask);
+    if (video) {
+      video->write(mask);
     } else {
-      const auto file = out.temporary() / fmt::format("frame_{:06d}.png", frames);
+      const auto file = folder->temporary() / fmt::format("frame_{:06d}.png", frames);
       if (!cv::imwrite(file.string(), mask))
         throw IoError(fmt::format("{}: cannot write", file.string()));
     }
@@ -125,18 +119,21 @@ void run(const SilhouettesArgs& a) {
   progress.finish();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  writer.release();
-  // A folder cannot be renamed over a non-empty one: the old output goes only once the new one
-  // is complete.
-  if (fourcc == 0 && std::filesystem::is_directory(out_path)) std::filesystem::remove_all(out_path);
-  out.commit();
+  if (video) {
+    video->commit();
+  } else {
+    // A folder cannot be renamed over a non-empty one: the old output goes only once the new one
+    // is complete.
+    if (std::filesystem::is_directory(out_path)) std::filesystem::remove_all(out_path);
+    folder->commit();
+  }
   const double mean_fraction = frames > 0 ? foreground_fraction / static_cast<double>(frames) : 0.0;
   if (a.json) {
     print_json({{"frames", frames},
                 {"fps", seconds > 0 ? static_cast<double>(frames) / seconds : 0.0},
                 {"method", model->name()},
                 {"background", a.background},
-                {"out", a.out},
+                {"out", video ? video->path().string() : a.out},
                 {"mean_foreground_fraction", mean_fraction}});
   } else {
     fmt::print("{}: {} silhouettes ({}, background {}), mean foreground {:.1f} %\n", a.out, frames,

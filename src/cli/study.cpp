@@ -93,20 +93,16 @@ struct Scene {
   MotionClip b;
 };
 
-void write_clip(const fs::path& path, const Scene& scene, const Camera& camera,
-                const PointLightStyle& style, double fps) {
-  cv::VideoWriter writer;
-  if (!writer.open(path.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
-                   cv::Size(camera.width, camera.height), true)) {
-    throw IoError(fmt::format("study: cannot open a video writer for {} (mp4v)", path.string()));
-  }
+// Returns the clip's file name (`<stem>.avi` where no MP4 codec opened).
+std::string write_clip(const fs::path& path, const Scene& scene, const Camera& camera,
+                       const PointLightStyle& style, double fps) {
+  const auto writer = open_video(path, fps, cv::Size(camera.width, camera.height));
   for (Eigen::Index f = 0; f < scene.a.frames(); ++f) {
-    writer.write(
+    writer->write(
         render_point_light(camera, {frame_points(scene.a, f), frame_points(scene.b, f)}, style));
   }
-  writer.release();
-  if (!fs::exists(path) || fs::file_size(path) == 0)
-    throw IoError(fmt::format("study: the video writer left no file at {}", path.string()));
+  writer->commit();
+  return writer->path().filename().string();
 }
 
 MotionClip with_points(const MotionClip& clip, const std::vector<std::string>& names,
@@ -227,12 +223,13 @@ void run(const StudyArgs& a) {
   ProgressBar progress("study", static_cast<long>(clips.size()));
   for (std::size_t k = 0; k < order.size(); ++k) {
     const StudyClip& clip = clips[order[k]];
-    const std::string name = fmt::format("clip_{:03d}.mp4", k + 1);
+    const std::string asked = fmt::format("clip_{:03d}.mp4", k + 1);
     const auto p = static_cast<std::size_t>(clip.pair - 1);
     const std::size_t c = static_cast<std::size_t>(
         std::find(std::begin(kConditions), std::end(kConditions), clip.condition) -
         std::begin(kConditions));
-    write_clip(temporary.path / name, scenes[p][c], cameras[p], style, fps);
+    const std::string name =
+        write_clip(temporary.path / asked, scenes[p][c], cameras[p], style, fps);
     key_clips.push_back({{"clip", name},
                          {"pair", clip.pair},
                          {"a", pairs[p].first},

@@ -100,35 +100,19 @@ class FolderSink : public FrameSink {
 class VideoSink : public FrameSink {
  public:
   VideoSink(const fs::path& shaded, const fs::path& silhouettes, double fps, cv::Size size)
-      : shaded_path_(shaded), silhouette_path_(silhouettes) {
-    const auto open = [&](cv::VideoWriter& writer, const AtomicOutputPath& path) {
-      std::string ext = path.target().extension().string();
-      const int fourcc = ext == ".avi" ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
-                                       : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-      if (!writer.open(path.temporary().string(), fourcc, fps, size, true))
-        throw IoError(fmt::format("cannot open a video writer for {}", path.target().string()));
-    };
-    open(shaded_, shaded_path_);
-    open(silhouettes_, silhouette_path_);
-  }
+      : shaded_(open_video(shaded, fps, size)), silhouettes_(open_video(silhouettes, fps, size)) {}
   void write(long, const cv::Mat& silhouette, const cv::Mat& shaded) override {
-    cv::Mat colour;
-    cv::cvtColor(silhouette, colour, cv::COLOR_GRAY2BGR);
-    silhouettes_.write(colour);
-    shaded_.write(shaded);
+    silhouettes_->write(silhouette);
+    shaded_->write(shaded);
   }
   void commit() {
-    shaded_.release();
-    silhouettes_.release();
-    shaded_path_.commit();
-    silhouette_path_.commit();
+    shaded_->commit();
+    silhouettes_->commit();
   }
 
  private:
-  AtomicOutputPath shaded_path_;
-  AtomicOutputPath silhouette_path_;
-  cv::VideoWriter shaded_;
-  cv::VideoWriter silhouettes_;
+  std::unique_ptr<VideoFileWriter> shaded_;
+  std::unique_ptr<VideoFileWriter> silhouettes_;
 };
 
 void run(const SynthArgs& args) {

@@ -172,25 +172,16 @@ void run(const TrackArgs& a) {
   MotionModel model = load_motion_model(a.model);
 
   const BodyRenderer renderer(camera);
-  std::unique_ptr<AtomicOutputPath> overlay_path;
-  cv::VideoWriter overlay;
+  std::unique_ptr<VideoFileWriter> overlay;
   cv::Mat canvas;
   std::optional<ProgressBar> progress;
   const auto on_frame = [&](const SessionFrame& f, const FootageProgress& p) {
     if (!progress) progress.emplace("track", p.frames_expected);
     if (!a.overlay.empty()) {
-      if (!overlay.isOpened()) {
-        overlay_path = std::make_unique<AtomicOutputPath>(a.overlay);
-        const bool avi = fs::path(a.overlay).extension() == ".avi";
-        const int fourcc = avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
-                               : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-        if (!overlay.open(overlay_path->temporary().string(), fourcc, p.fps,
-                          cv::Size(camera.width, camera.height), true))
-          throw IoError(fmt::format("track: cannot open a video writer for {}", a.overlay));
-      }
+      if (!overlay) overlay = open_video(a.overlay, p.fps, cv::Size(camera.width, camera.height));
       canvas = f.image.clone();
       draw_overlay(renderer, f.cones, f.next_region, canvas);
-      overlay.write(canvas);
+      overlay->write(canvas);
     }
     progress->update(p.frames_done);
   };
@@ -204,10 +195,7 @@ void run(const TrackArgs& a) {
 
   write_pose_csv(points_path(a.out), track.points);
   write_pose_csv(a.out, track.vertices);
-  if (overlay.isOpened()) {
-    overlay.release();
-    overlay_path->commit();
-  }
+  if (overlay) overlay->commit();
   if (a.json) {
     nlohmann::json start_json;
     if (const auto& found = track.automatic_start)

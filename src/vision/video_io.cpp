@@ -2,6 +2,7 @@
 #include "duet/vision/video_io.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cctype>
@@ -10,6 +11,7 @@
 #include <opencv2/videoio.hpp>
 #include <set>
 
+#include "duet/io/atomic_file.hpp"
 #include "duet/io/error.hpp"
 
 namespace duet {
@@ -158,5 +160,80 @@ std::vector<cv::Mat> sample_frames(const std::filesystem::path& path, int count)
   }
   return frames;
 }
+
+struct VideoFileWriter::Impl {
+  std::unique_ptr<AtomicOutputPath> path;
+  cv::VideoWriter writer;
+  cv::Mat converted;
+};
+
+VideoFileWriter::VideoFileWriter(const std::filesystem::path& path, double fps, cv::Size size,
+                                 bool colour)
+    : impl_(std::make_unique<Impl>()), size_(size), colour_(colour) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::vector<std::string> choices;
+  if (ext == ".mkv") {
+    choices = {"FFV1"};
+  } else {
+    if (ext != ".avi") choices = {"avc1", "mp4v"};
+    choices.emplace_back("MJPG");
+  }
+  for (const auto& choice : choices) {
+    const bool moved = choice == "MJPG" && ext != ".avi";
+    const std::filesystem::path target =
+        moved ? std::filesystem::path(path).replace_extension(".avi") : path;
+    auto out = std::make_unique<AtomicOutputPath>(target);
+    const int fourcc = cv::VideoWriter::fourcc(choice[0], choice[1], choice[2], choice[3]);
+    if (impl_->writer.open(out->temporary().string(), fourcc, fps, size, colour) &&
+        impl_->writer.isOpened()) {
+      impl_->path = std::move(out);
+      fourcc_ = choice;
+      fell_back_ = moved;
+      return;
+    }
+  }
+  throw IoError(fmt::format("cannot open a video writer for {} (tried {})", path.string(),
+                            fmt::join(choices, ", ")));
+}
+
+VideoFileWriter::~VideoFileWriter() = default;
+
+void VideoFileWriter::write(const cv::Mat& frame) {
+  if (frame.size() != size_)
+    throw DimensionError(
+        fmt::format("{}: frame {} is {}×{}, the video {}×{}", impl_->path->target().string(),
+                    frames_, frame.cols, frame.rows, size_.width, size_.height),
+        static_cast<std::int64_t>(size_.area()), static_cast<std::int64_t>(frame.size().area()));
+  const cv::Mat* out = &frame;
+  if (colour_ && frame.channels() == 1) {
+    cv::cvtColor(frame, impl_->converted, cv::COLOR_GRAY2BGR);
+    out = &impl_->converted;
+  } else if (!colour_ && frame.channels() == 3) {
+    cv::cvtColor(frame, impl_->converted, cv::COLOR_BGR2GRAY);
+    out = &impl_->converted;
+  }
+  impl_->writer.write(*out);
+  ++frames_;
+}
+
+void VideoFileWriter::commit() {
+  impl_->writer.release();
+  const auto& temporary = impl_->path->temporary();
+  if (!std::filesystem::exists(temporary) || std::filesystem::file_size(temporary) == 0)
+    throw IoError(
+        fmt::format("the video writer left no file for {}", impl_->path->target().string()));
+  impl_->path->commit();
+}
+
+std::string VideoFileWriter::codec_name() const {
+  if (fourcc_ == "avc1") return "H.264";
+  if (fourcc_ == "mp4v") return "MPEG-4 Part 2";
+  if (fourcc_ == "FFV1") return "FFV1";
+  return "Motion-JPEG";
+}
+
+const std::filesystem::path& VideoFileWriter::path() const { return impl_->path->target(); }
 
 }  // namespace duet

@@ -1,9 +1,11 @@
-// Frame sources: folders in name order, videos, and clear errors for unreadable input.
+// Frame sources: folders in name order, videos, and clear errors for unreadable input; the one
+// video writer: codec by name, frames read back, nothing left behind uncommitted.
 #include "duet/vision/video_io.hpp"
 
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "duet/io/error.hpp"
@@ -97,6 +99,71 @@ TEST(FrameSource, VtestVideo) {
   EXPECT_EQ(source.size(), cv::Size(768, 576));  // data/README.md
   EXPECT_DOUBLE_EQ(source.fps(), 10.0);
   EXPECT_EQ(source.frame_count(), 795);
+}
+
+// Frame i: a grey level of 10 i with a white square whose corner moves by i pixels.
+cv::Mat numbered_frame(int i, int type) {
+  cv::Mat frame(48, 64, type, cv::Scalar::all(10 * i));
+  frame(cv::Rect(4 + i, 8, 16, 16)).setTo(cv::Scalar::all(255));
+  return frame;
+}
+
+TEST(VideoFileWriter, LosslessGreyMkvReadsBackExactly) {
+  test::TempDir dir;
+  const auto path = dir / "masks.mkv";
+  VideoFileWriter writer(path, 25.0, cv::Size(64, 48), false);
+  EXPECT_EQ(writer.codec_name(), "FFV1");
+  for (int i = 0; i < 6; ++i) writer.write(numbered_frame(i, CV_8UC1));
+  EXPECT_FALSE(std::filesystem::exists(path));  // not before commit
+  writer.commit();
+  EXPECT_EQ(writer.frames(), 6);
+  EXPECT_EQ(writer.path(), path);
+  FrameSource source(path);
+  cv::Mat frame, grey;
+  for (int i = 0; i < 6; ++i) {
+    ASSERT_TRUE(source.read(frame)) << i;
+    cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+    EXPECT_EQ(cv::norm(grey, numbered_frame(i, CV_8UC1), cv::NORM_INF), 0.0) << i;
+  }
+  EXPECT_FALSE(source.read(frame));
+}
+
+TEST(VideoFileWriter, Mp4AndAviHoldEveryFrame) {
+  for (const char* name : {"clip.mp4", "clip.avi"}) {
+    test::TempDir dir;
+    VideoFileWriter writer(dir / name, 30.0, cv::Size(64, 48));
+    for (int i = 0; i < 9; ++i) writer.write(numbered_frame(i, CV_8UC3));
+    writer.write(numbered_frame(9, CV_8UC1));  // grey into a colour video is converted
+    writer.commit();
+    FrameSource source(writer.path());
+    EXPECT_EQ(source.size(), cv::Size(64, 48)) << name;
+    cv::Mat frame;
+    int n = 0;
+    while (source.read(frame)) {
+      // Lossy codecs: the square is still where frame n put it.
+      EXPECT_GT(frame.at<cv::Vec3b>(16, 4 + n + 8)[1], 200) << name << " frame " << n;
+      ++n;
+    }
+    EXPECT_EQ(n, 10) << name;
+    if (std::string(name) == "clip.avi") {
+      EXPECT_EQ(writer.codec_name(), "Motion-JPEG");
+    }
+  }
+}
+
+TEST(VideoFileWriter, UncommittedLeavesNothingAndAWrongSizeIsNamed) {
+  test::TempDir dir;
+  {
+    VideoFileWriter writer(dir / "clip.mp4", 30.0, cv::Size(64, 48));
+    writer.write(numbered_frame(0, CV_8UC3));
+    try {
+      writer.write(cv::Mat(10, 10, CV_8UC3, cv::Scalar::all(0)));
+      FAIL() << "a 10×10 frame was accepted";
+    } catch (const DimensionError& e) {
+      EXPECT_NE(std::string(e.what()).find("clip.mp4"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
 }  // namespace
