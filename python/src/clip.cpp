@@ -100,20 +100,11 @@ MotionClip clip_argument(py::handle obj, const std::string& arg,
 MotionClip with_points(const MotionClip& clip, const std::vector<std::string>& names,
                        const std::string& arg) {
   if (clip.point_names == names) return clip;
-  MotionClip out;
-  out.point_names = names;
-  out.fps = clip.fps;
-  out.positions_mm.resize(clip.frames(), 3 * static_cast<Eigen::Index>(names.size()));
-  for (std::size_t p = 0; p < names.size(); ++p) {
-    const Eigen::Index source = clip.index_of(names[p]);
-    if (source < 0) {
-      throw py::value_error(fmt::format("{}: has no point '{}' (the model's point {} of {})", arg,
-                                        names[p], p + 1, names.size()));
-    }
-    out.positions_mm.middleCols(3 * static_cast<Eigen::Index>(p), 3) =
-        clip.positions_mm.middleCols(3 * source, 3);
+  try {
+    return select_points(clip, names, arg);
+  } catch (const InvalidArgument& e) {
+    throw py::value_error(e.what());
   }
-  return out;
 }
 
 void require_finite(const MotionClip& clip, const std::string& arg) {

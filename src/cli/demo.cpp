@@ -347,16 +347,6 @@ SceneTransform pair_placement(const MotionClip& a, const MotionClip& b, const Ca
   return placement(a, 2.0 * spot.x() - centre.x(), 2.0 * spot.z() - centre.z(), heading_deg);
 }
 
-// A clip of `points` (in that order) taken from `clip`.
-MotionClip with_points(const MotionClip& clip, const std::vector<std::string>& points,
-                       const std::string& name) {
-  MotionClip out;
-  out.point_names = points;
-  out.fps = clip.fps;
-  out.positions_mm = columns_for_points(clip, points, name);
-  return out;
-}
-
 ResponseOptions demo_response(const DualHmm& dual, DecoderKind decoder, int window) {
   ResponseOverrides overrides;
   overrides.decoder = decoder;
@@ -499,9 +489,9 @@ void run(const DemoArgs& args) {
       per_frame_error_mm(a_tracked.positions_mm, a_truth.positions_mm.topRows(n));
   const SceneTransform model_from_scene = scene_from_model.inverse();
   const MotionClip a_for_dual =
-      with_points(transformed(a_tracked_points, model_from_scene), a_points, "tracked A");
-  const MotionClip a_true = with_points(slice_frames(clips.a_test, 0, n), a_points, "true A");
-  const MotionClip b_true = with_points(slice_frames(clips.b_test, 0, n), b_points, "true B");
+      select_points(transformed(a_tracked_points, model_from_scene), a_points, "tracked A");
+  const MotionClip a_true = select_points(slice_frames(clips.a_test, 0, n), a_points, "true A");
+  const MotionClip b_true = select_points(slice_frames(clips.b_test, 0, n), b_points, "true B");
   const MotionClip b_live_model = transformed(b_live, model_from_scene);
   const auto generate = [&](const MotionClip& a, DecoderKind kind) {
     return respond(dual, a, demo_response(dual, kind, config.window)).b;

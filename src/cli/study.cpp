@@ -105,15 +105,6 @@ std::string write_clip(const fs::path& path, const Scene& scene, const Camera& c
   return writer->path().filename().string();
 }
 
-MotionClip with_points(const MotionClip& clip, const std::vector<std::string>& names,
-                       const std::string& path) {
-  MotionClip out;
-  out.point_names = names;
-  out.fps = clip.fps;
-  out.positions_mm = columns_for_points(clip, names, path);
-  return out;
-}
-
 const char* kInstructions =
     "Perceptual study: point-light clips of two people\n"
     "\n"
@@ -176,8 +167,8 @@ void run(const StudyArgs& a) {
     if (pair.a.frames() == 0)
       throw InvalidArgument(
           fmt::format("study: pair {} ({}, {}) has no frames", p + 1, a_path, b_path));
-    Scene original{with_points(pair.a, parts.point_names_a, a_path),
-                   with_points(pair.b, parts.point_names_b, b_path)};
+    Scene original{select_points(pair.a, parts.point_names_a, a_path),
+                   select_points(pair.b, parts.point_names_b, b_path)};
     // Decoded at the model's rate; B brought back to the clip's rate and length.
     MotionClip a_model = original.a;
     if (std::abs(a_model.fps - parts.fps) > 1e-9 * parts.fps)

@@ -36,17 +36,7 @@ MotionClip read_clip_for_model(const std::filesystem::path& path, const MotionRe
 
 Eigen::MatrixXd columns_for_points(const MotionClip& clip, const std::vector<std::string>& names,
                                    const std::string& path) {
-  Eigen::MatrixXd out(clip.frames(), 3 * static_cast<Eigen::Index>(names.size()));
-  for (std::size_t p = 0; p < names.size(); ++p) {
-    const Eigen::Index source = clip.index_of(names[p]);
-    if (source < 0) {
-      throw InvalidArgument(fmt::format("{}: has no point '{}' (the model's point {} of {})", path,
-                                        names[p], p + 1, names.size()));
-    }
-    out.middleCols(3 * static_cast<Eigen::Index>(p), 3) =
-        clip.positions_mm.middleCols(3 * source, 3);
-  }
-  return out;
+  return select_points(clip, names, path).positions_mm;
 }
 
 MotionClip clip_for_model_points(const MotionClip& clip, const std::vector<std::string>& names,

@@ -225,4 +225,21 @@ MotionClip slice_frames(const MotionClip& clip, Eigen::Index first, Eigen::Index
   return out;
 }
 
+MotionClip select_points(const MotionClip& clip, const std::vector<std::string>& names,
+                         const std::string& source) {
+  MotionClip out;
+  out.point_names = names;
+  out.fps = clip.fps;
+  out.positions_mm.resize(clip.frames(), 3 * static_cast<Eigen::Index>(names.size()));
+  for (std::size_t p = 0; p < names.size(); ++p) {
+    const Eigen::Index from = clip.index_of(names[p]);
+    if (from < 0)
+      throw InvalidArgument(fmt::format("{}: has no point '{}' (the model's point {} of {})",
+                                        source, names[p], p + 1, names.size()));
+    out.positions_mm.middleCols(3 * static_cast<Eigen::Index>(p), 3) =
+        clip.positions_mm.middleCols(3 * from, 3);
+  }
+  return out;
+}
+
 }  // namespace duet

@@ -185,5 +185,30 @@ TEST(Slice, KeepsTheRange) {
   EXPECT_THROW(slice_frames(clip, -1), InvalidArgument);
 }
 
+TEST(SelectPoints, TakesTheNamedPointsInTheOrderAsked) {
+  MotionClip clip;
+  clip.point_names = {"a", "b", "c"};
+  clip.fps = 24.0;
+  clip.positions_mm.resize(2, 9);
+  for (Eigen::Index c = 0; c < 9; ++c) {
+    clip.positions_mm(0, c) = static_cast<double>(c);
+    clip.positions_mm(1, c) = 100.0 + static_cast<double>(c);
+  }
+  const MotionClip picked = select_points(clip, {"c", "a"}, "clip.csv");
+  EXPECT_EQ(picked.point_names, (std::vector<std::string>{"c", "a"}));
+  EXPECT_EQ(picked.fps, 24.0);
+  ASSERT_EQ(picked.positions_mm.cols(), 6);
+  // c is columns 6..8 of the source, a columns 0..2.
+  EXPECT_EQ(picked.positions_mm(0, 0), 6.0);
+  EXPECT_EQ(picked.positions_mm(1, 2), 108.0);
+  EXPECT_EQ(picked.positions_mm(1, 3), 100.0);
+  try {
+    select_points(clip, {"a", "z"}, "clip.csv");
+    FAIL() << "a missing point was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_STREQ(e.what(), "clip.csv: has no point 'z' (the model's point 2 of 2)");
+  }
+}
+
 }  // namespace
 }  // namespace duet

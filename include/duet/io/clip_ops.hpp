@@ -66,4 +66,10 @@ MotionClip transformed(const MotionClip& clip, const SceneTransform& transform);
 /// Keeps frames [first, first + count) (count < 0: to the end).
 MotionClip slice_frames(const MotionClip& clip, Eigen::Index first, Eigen::Index count = -1);
 
+/// The points `names`, in that order, as a new clip (same frames and rate): what a model reads
+/// of a clip. Throws InvalidArgument naming `source` and the first point the clip lacks
+/// ("the model's point 3 of 31").
+MotionClip select_points(const MotionClip& clip, const std::vector<std::string>& names,
+                         const std::string& source);
+
 }  // namespace duet
