@@ -7,6 +7,8 @@
 // true first frame, the thesis's setting), and scored per frame by the mean 3D distance over the
 // 20 body vertices (mm). --conditions own is the old single row: the tracker's body, --camera or
 // default_evaluation_camera, --noise/--blur.
+// With --video V --truth GT.txt it scores real video against annotated people instead
+// (eval_track_video.cpp).
 #include <fmt/format.h>
 
 #include <numbers>
@@ -21,6 +23,7 @@
 #include "duet/track/tracking_evaluation.hpp"
 #include "duet/vision/camera.hpp"
 #include "eval.hpp"
+#include "eval_track_video.hpp"
 #include "plot.hpp"
 #include "tracker_flags.hpp"
 #include "train.hpp"
@@ -46,10 +49,14 @@ struct EvalTrackArgs {
   std::string start = "auto";
   bool json = false;
   MotionReadFlags read;
+  VideoEvalFlags video;  // --video --truth: real video (eval_track_video.hpp)
 };
 
 void validate(const EvalTrackArgs& a) {
   std::string problems;
+  if (a.motions.empty())
+    problems += "; give --motion FILE… (synthetic frames) or --video V --truth GT.txt (real video)";
+  if (a.model.empty()) problems += "; --model is required";
   check_tracker_flags(a.tracker, problems);
   if (!(a.noise >= 0.0 && a.noise <= 1.0))
     problems += fmt::format("; --noise is a flip probability in [0, 1], got {}", a.noise);
@@ -267,12 +274,14 @@ void setup(CLI::App& root) {
   auto* command = eval_command(root)->add_subcommand(
       "track",
       "Track synthetic frames of held-out motion on bodies other than the tracker's, under several "
-      "views, from a start found in the frames; per-frame vertex error (mm)");
-  command->add_option("--motion", a->motions, "held-out motion files")->required();
-  command->add_option("--model", a->model, "motion model (duet train hmm, body frame)")->required();
+      "views, from a start found in the frames; per-frame vertex error (mm). With --video and "
+      "--truth: real video against annotated people (ground error in m, box IoU)");
+  command->add_option("--motion", a->motions, "held-out motion files (synthetic frames)");
+  command->add_option("--model", a->model, "motion model (duet train hmm, body frame; required)");
   command->add_option("--camera", a->camera,
                       "camera file (JSON), with --conditions own; default 320x240, f = 300 px, 4 m "
-                      "from the person, 45° off their facing");
+                      "from the person, 45° off their facing. With --video: the video's camera "
+                      "(JSON, or a Tsai calibration .xml as PETS 2009's)");
   command->add_option("--conditions", a->conditions,
                       "standard (default): bodies other than the tracker's under several views "
                       "and noise, and the tracker's own body as one row; own: only the tracker's "
@@ -287,7 +296,9 @@ void setup(CLI::App& root) {
   command->add_option("--noise", a->noise,
                       "silhouette pixel flip probability (salt and pepper), with --conditions own");
   command->add_option("--blur", a->blur, "blur of the noisy silhouette, px, with --conditions own");
-  command->add_option("--frames", a->frames, "track at most this many frames of each motion");
+  command->add_option("--frames", a->frames,
+                      "track at most this many frames of each motion (with --video: of each "
+                      "person's stay)");
   command->add_option_function<long>(
       "--drop-first", [a](const long& count) { a->drop_first = count; },
       "drop exactly this many frames (at the model's rate) first (default: the source's frame 0 "
@@ -298,7 +309,21 @@ void setup(CLI::App& root) {
                       "folder for <stem>_<condition>_error.csv and <stem>_<condition>_error.png");
   command->add_flag("--json", a->json, "print the errors as JSON");
   add_motion_read_flags(command, a->read);
-  command->callback([a] { run(*a); });
+  add_video_eval_flags(command, a->video);
+  command->callback([a, command] {
+    if (!a->video.requested()) {
+      run(*a);
+      return;
+    }
+    VideoEvalShared shared{a->camera, a->model, a->tracker, a->frames, a->json, {}};
+    for (const char* flag :
+         {"--motion", "--conditions", "--start", "--image-width", "--noise", "--blur", "--plot",
+          "--drop-first", "--keep-rest-pose", "--unit", "--lenient", "--skeleton", "--columns"}) {
+      const CLI::Option* given = command->get_option_no_throw(flag);
+      if (given != nullptr && given->count() > 0) shared.synthetic_flags_given.emplace_back(flag);
+    }
+    run_video_eval(a->video, shared);
+  });
 }
 
 }  // namespace
