@@ -47,6 +47,26 @@ TEST(GroundError, PetsMetresAgainstDuetMillimetresByHand) {
               1e-12);
 }
 
+TEST(GroundError, AnnotatedFeetBackProjectedLandOnTheAnnotatedGroundPositions) {
+  // The truth's own check (data/README.md): the bottom centre of each PETS box, back-projected
+  // onto the floor through View_001.xml, lands within 0.12 m (median) of its x, y. Through
+  // duet's import of the calibration and ground_error's axis mapping the same must hold; a
+  // wrong axis or sign gives metres. 0.15 m leaves room for the import's distortion fit.
+  DUET_REQUIRE_DATA("pets2009-gt/gt-dev.txt");
+  DUET_REQUIRE_DATA("calib/pets2009_view001/View_001.xml");
+  const Camera camera =
+      import_tsai_camera(test::data_dir() / "calib/pets2009_view001/View_001.xml");
+  const MotTruth truth = read_mot_truth(test::data_dir() / "pets2009-gt/gt-dev.txt");
+  std::vector<double> errors;
+  for (const MotBox& b : truth.boxes) {
+    const Eigen::Vector2d feet(b.left_px + 0.5 * b.width_px, b.top_px + b.height_px);
+    errors.push_back(
+        ground_error(camera.pixel_to_plane(feet), {b.x, b.y, b.z}, duet_from_tsai_world(), 1000.0));
+  }
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.15);  // measured 0.121
+}
+
 TEST(GrownRegion, GrowsAboutTheCentreAndClips) {
   // 20 × 60 grown 30 %: 3 px more each side in x, 9 px in y.
   EXPECT_EQ(grown_region({100, 50, 20, 60}, 0.3, 768, 576), cv::Rect(97, 41, 26, 78));
@@ -137,9 +157,8 @@ TEST_F(EvaluateRenderedWalk, ScoresEveryFrameOfEveryStayAndMatchesAtAnyThreadCou
   ASSERT_EQ(b.frames.size(), 5u);
   EXPECT_EQ(b.frames.front().frame, 4);
   EXPECT_EQ(one.scored_frames, 13);
-  // The tracker's own body on exact silhouettes: the pelvis within a few centimetres... but the
-  // start is found, not given, and a 3 × 48 search is coarse: 0.15 m bounds it with room, and
-  // 1.5 m (the "off" line) is far away.
+  // The tracker's own body on exact silhouettes, but a found start and a coarse 3 × 48
+  // search: 0.15 m mean and 0.3 m worst bound it with room; 1.5 m (the "off" line) is far.
   EXPECT_LT(a.mean_ground_error_m, 0.15);
   EXPECT_LT(a.max_ground_error_m, 0.3);
   EXPECT_EQ(a.frames_off, 0);
