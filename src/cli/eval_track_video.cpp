@@ -23,7 +23,6 @@
 #include "duet/render/body_renderer.hpp"
 #include "duet/vision/camera.hpp"
 #include "duet/vision/video_io.hpp"
-#include "video_output.hpp"
 
 namespace duet::cli {
 namespace {
@@ -107,7 +106,7 @@ void write_overlay(const fs::path& path, const fs::path& video, const Camera& ca
     last = std::max(last, p.last_frame);
   }
   FrameSource source(video);
-  VideoOutput output(path, e.fps, cv::Size(camera.width, camera.height));
+  const auto output = open_video(path, e.fps, cv::Size(camera.width, camera.height));
   const BodyRenderer renderer(camera);
   ProgressBar progress("overlay", last - first + 1);
   cv::Mat frame, mask, tint, blended;
@@ -139,11 +138,11 @@ void write_overlay(const fs::path& path, const fs::path& video, const Camera& ca
     }
     cv::putText(canvas, fmt::format("frame {}", at), cv::Point(8, camera.height - 8),
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-    output.write(canvas);
+    output->write(canvas);
     progress.update(at - first + 1);
   }
   progress.finish();
-  output.commit();
+  output->commit();
 }
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
