@@ -7,7 +7,7 @@ set -euo pipefail
 data=${DUET_DATA:-../shared/data}
 have_trial() { [[ -f "$data/cmu/$1.bvh" || -f "$data/cmu/$1.amc" ]]; }
 missing=()
-for t in 18_01 19_01 18_04 19_04 18_06 19_06 22_14 23_14; do have_trial "$t" || missing+=("$t"); done
+for t in 18_01 19_01 18_04 19_04 18_06 19_06 20_04 21_04 22_14 23_14; do have_trial "$t" || missing+=("$t"); done
 if ((${#missing[@]} > 0)); then
   echo "duet: fetching the CMU trials ${missing[*]} into $data with 'duet data fetch'"
   build/duet data fetch --out "$data" "${missing[@]}"

@@ -22,6 +22,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
+#include <map>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -34,9 +36,11 @@
 #include "duet/io/bvh.hpp"
 #include "duet/io/clip_preparation.hpp"
 #include "duet/io/error.hpp"
+#include "duet/io/mot_truth.hpp"
 #include "duet/io/motion_file.hpp"
 #include "duet/io/pose_csv.hpp"
 #include "duet/pipeline/live_loop.hpp"
+#include "duet/pipeline/video_evaluation.hpp"
 #include "duet/render/body_renderer.hpp"
 #include "duet/track/tracking_evaluation.hpp"
 #include "duet/vision/camera.hpp"
@@ -62,6 +66,8 @@ struct DemoArgs {
   int threads = 2;
   bool json = false;
   std::string scene = "pull";
+  long person = 2;    // street: the annotated person of gt-dev.txt
+  long frames = 150;  // street: frames of their stay (0: all)
 };
 
 // Sizes of a run. --quick keeps every stage but shortens and coarsens it (for CI).
@@ -240,7 +246,7 @@ struct DemoPlan {
 };
 
 const std::vector<std::string>& demo_scenes() {
-  static const std::vector<std::string> scenes = {"pull", "squats"};
+  static const std::vector<std::string> scenes = {"pull", "squats", "street"};
   return scenes;
 }
 
@@ -270,13 +276,13 @@ DemoPlan plan_for(const std::string& scene, bool quick) {
 // A CMU pair as models take it: read, the converter's T-pose dropped from both (it is detected,
 // not assumed), resampled to the demo's rate.
 std::pair<MotionClip, MotionClip> read_cmu_pair(const fs::path& root, const std::string& a,
-                                                const std::string& b) {
+                                                const std::string& b, double fps = kFps) {
   ReadOptions read;
   read.mm_per_unit = 56.444;  // CMU's unit
   const fs::path a_file = require_trial(root, a), b_file = require_trial(root, b);
   std::vector<MotionClip> clips = {read_motion(a_file, read).clip, read_motion(b_file, read).clip};
   ClipPreparationOptions prepare;
-  prepare.fps = kFps;
+  prepare.fps = fps;
   auto prepared =
       prepare_aligned_clips(std::move(clips), {a_file.string(), b_file.string()}, prepare);
   for (const auto& p : prepared) warn_preparation(p);
@@ -361,7 +367,261 @@ nlohmann::json split_json(const ErrorSplit& split) {
           {"error at that lag (mm)", split.lagged_error_mm}};
 }
 
+// The street scene: a real pedestrian of vtest.avi, tracked live from their first annotated box
+// (PETS 2009 ground truth), and a companion answering them — trained on the CMU synchronized
+// walk 20_04/21_04 — walking beside them, composited with occlusion. There is no truth for the
+// companion; the headline is the tracked person's ground error against the annotation.
+void run_street(const DemoArgs& args) {
+  const auto started = Clock::now();
+  const fs::path root = data_root();
+  const fs::path out(args.out);
+  const fs::path vtest = require_file(root, "video/vtest.avi");
+  const MotTruth truth = read_mot_truth(require_file(root, "pets2009-gt/gt-dev.txt"));
+  // PETS 2009 was shot at 7 frames/s (seqinfo.ini); vtest.avi's header says 10.
+  const double fps = truth.fps.value_or(7.0);
+  std::vector<MotBox> boxes = truth.boxes_of(args.person);
+  std::erase_if(boxes, [](const MotBox& b) { return b.ignore; });
+  if (boxes.empty())
+    throw InvalidArgument(
+        fmt::format("--person: gt-dev.txt has no scored box of person {}", args.person));
+  const long first_frame = boxes.front().frame;  // 1-based
+  long frames = boxes.back().frame - first_frame + 1;
+  const long wanted = args.quick ? 10 : args.frames;
+  if (wanted > 0) frames = std::min(frames, wanted);
+  fs::create_directories(out);
+
+  // 1. Models: the tracker's at the footage's rate, on the trials `eval track --video` is
+  // measured with (scripts/eval-track-video.sh); the companion's at the capture's.
+  step(1, "training the tracking HMM and the companion (CMU 20_04 / 21_04)");
+  const DemoConfig config = config_for(args.quick);
+  std::vector<MotionClip> prior;
+  for (const auto& [a, b] : {std::pair{"18_01", "19_01"}, std::pair{"22_14", "23_14"}}) {
+    auto pair = read_cmu_pair(root, a, b, fps);
+    prior.push_back(std::move(pair.first));
+    prior.push_back(std::move(pair.second));
+  }
+  MotionModelOptions track_options;
+  track_options.frame = PoseFrame::Body;
+  track_options.eigenspace.energy = 0.97;
+  track_options.hmm.states = config.track_states;
+  track_options.hmm.baum_welch.seed = args.seed;
+  track_options.hmm.baum_welch.threads = args.threads;
+  MotionModel track_model = train_motion_model(prior, track_options);
+  save_motion_model(out / "track_model.duet", track_model);
+  // The companion walks where B walked relative to A: the relative frame (A's path in the
+  // street has nothing to do with the capture room's), and B as the mean of the walk's frames
+  // nearest A's current pose (no look-back: the capture's 30 frames/s are not the street's 7,
+  // so nothing here depends on the decoder's states or on time).
+  const auto [walk_a, walk_b] = read_cmu_pair(root, "20_04", "21_04", kFps);
+  ResponseChoiceOptions companion_options;
+  companion_options.base.hmm.baum_welch.seed = args.seed;
+  companion_options.threads = args.threads;
+  companion_options.frames = {ResponseFrame::Relative};
+  companion_options.heading_frames = 4;
+  companion_options.states = {8};
+  companion_options.synthesis = SynthesisKind::Neighbours;
+  companion_options.lag_seconds = {0.0};
+  companion_options.try_within_state = false;
+  const ResponseChoice companion_choice = choose_response_reporting(
+      {NamedPair{"20_04 / 21_04", TrainingPair{walk_a, walk_b}}}, {0}, companion_options);
+  const DualHmm& companion = companion_choice.model;
+  companion.save((out / "companion_model.duet").string());
+
+  // 2. The live loop on the real footage, from the person's first annotated frame.
+  step(2, fmt::format("live loop: track person {} of vtest.avi from frame {}, answer, composite",
+                      args.person, first_frame));
+  const Camera camera = street_camera(root);
+  LiveLoopOptions live;
+  live.tracking.fps = fps;
+  live.tracking.region = grown_region(cv::Rect2d(boxes.front().left_px, boxes.front().top_px,
+                                                 boxes.front().width_px, boxes.front().height_px),
+                                      0.3, camera.width, camera.height);
+  BodyTrackerOptions& tracker_options = live.tracking.tracker;
+  tracker_options.annealing.layers = config.layers;
+  tracker_options.annealing.particles = config.particles;
+  tracker_options.annealing.threads = args.threads;
+  tracker_options.annealing.seed = args.seed;
+  ResponseOverrides answer_at_once;
+  answer_at_once.decoder = DecoderKind::Online;
+  answer_at_once.latency_cap = 0;
+  live.response = with_overrides(recorded_response_options(companion), answer_at_once);
+  live.compositor.shading.colour = cv::Vec3b(200, 130, 60);  // the companion: blue (BGR)
+  auto background = make_background_subtractor("horprasert");
+  // vtest has people in every frame: the per-pixel statistics are taken robustly (median).
+  background->train(sample_frames(vtest, 50), TrainingFrames::with_foreground);
+  LiveLoop loop(camera, track_model, std::move(background), companion, std::move(live));
+
+  FrameSource source(vtest);
+  cv::Mat frame;
+  for (long f = 1; f < first_frame; ++f)
+    if (!source.read(frame))
+      throw IoError(fmt::format("demo: {} ends before frame {}", vtest.string(), first_frame));
+  std::vector<LiveFrame> done;
+  ProgressBar progress("live", frames);
+  for (long pushed = 0; pushed < frames && source.read(frame); ++pushed) {
+    if (frame.cols != camera.width || frame.rows != camera.height)
+      cv::resize(frame, frame, cv::Size(camera.width, camera.height));
+    for (auto& d : loop.push(frame)) done.push_back(std::move(d));
+    progress.update(static_cast<long>(done.size()));
+  }
+  for (auto& d : loop.finish()) done.push_back(std::move(d));
+  progress.finish();
+  if (done.empty()) throw IoError(fmt::format("demo: no frame of {} was tracked", vtest.string()));
+
+  // 3. The person's ground error against the annotation, frame by frame.
+  step(3, "measuring the tracked person's ground error against the annotation");
+  std::map<long, const MotBox*> box_at;
+  for (const MotBox& b : boxes) box_at[b.frame] = &b;
+  const auto n = static_cast<Eigen::Index>(done.size());
+  Eigen::VectorXd ground_m = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+  MotionClip a_tracked, b_live;
+  a_tracked.point_names.assign(body_vertex_names().begin(), body_vertex_names().end());
+  a_tracked.fps = fps;
+  a_tracked.positions_mm.resize(n, 3 * kBodyVertexCount);
+  b_live.point_names = companion.parts().point_names_b;
+  b_live.fps = fps;
+  b_live.positions_mm.resize(n, static_cast<Eigen::Index>(3 * b_live.point_names.size()));
+  std::vector<double> silhouette_ms, track_ms, respond_ms, composite_ms, total_ms;
+  const auto pelvis = static_cast<Eigen::Index>(BodyVertex::Pelvis);
+  long off = 0;
+  for (Eigen::Index f = 0; f < n; ++f) {
+    const LiveFrame& d = done[static_cast<std::size_t>(f)];
+    a_tracked.positions_mm.row(f) =
+        Eigen::Map<const Eigen::RowVectorXd>(d.a_vertices.data(), 3 * kBodyVertexCount);
+    b_live.positions_mm.row(f) = d.b_pose_mm.transpose();
+    const auto box = box_at.find(first_frame + f);
+    if (box != box_at.end()) {
+      const MotBox& b = *box->second;
+      ground_m(f) = ground_error(d.a_vertices.col(pelvis), Eigen::Vector3d(b.x, b.y, b.z),
+                                 duet_from_tsai_world(), 1000.0);
+      if (ground_m(f) > 1.5) ++off;
+    }
+    silhouette_ms.push_back(d.times.silhouette_ms);
+    track_ms.push_back(d.times.track_ms);
+    respond_ms.push_back(d.times.respond_ms);
+    composite_ms.push_back(d.times.composite_ms);
+    total_ms.push_back(d.times.total_ms());
+  }
+
+  // 4. Files.
+  step(4, "writing the composite, the tracked person, the companion and the viewer");
+  const auto composite =
+      open_video(out / "composite.mp4", fps, cv::Size(camera.width, camera.height));
+  for (const auto& d : done) composite->write(d.composite);
+  composite->commit();
+  fs::create_directories(out / "stills");
+  std::vector<Still> stills;
+  for (const double share : {0.2, 0.5, 0.8}) {
+    const auto f = static_cast<std::size_t>(share * static_cast<double>(done.size() - 1));
+    const fs::path still = out / "stills" / fmt::format("composite_{:03}.png", f);
+    cv::imwrite(still.string(), done[f].composite);
+    stills.push_back(
+        {still.string(), fmt::format("composite, frame {}", first_frame + static_cast<long>(f))});
+  }
+  write_pose_csv(out / "a_tracked.csv", a_tracked);
+  write_pose_csv(out / "b_generated.csv", b_live);
+  ViewerScene scene;
+  scene.title =
+      fmt::format("duet demo, street: person {} of vtest.avi and a companion", args.person);
+  scene.fps = fps;
+  scene.people.push_back(
+      {fmt::format("person {} (tracked)", args.person), "#c84646", a_tracked, std::nullopt});
+  scene.people.push_back(
+      {"companion (generated, live)", "#3c6ec8", vertex_clip_of(b_live), std::nullopt});
+  scene.error_label = "ground error (m)";
+  scene.errors.push_back({"tracked person's ground error (m)", to_vector(ground_m)});
+  write_viewer_page((out / "viewer.html").string(), scene);
+
+  // 5. The report.
+  step(5, "writing the report");
+  const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
+  double loop_ms = 0.0;
+  for (double t : total_ms) loop_ms += t;
+  const double live_fps = loop_ms > 0.0 ? 1000.0 * static_cast<double>(n) / loop_ms : 0.0;
+  nlohmann::json metrics = {
+      {"headline",
+       {{"scene", "street"},
+        {"person", args.person},
+        {"frames", n},
+        {"first frame", first_frame},
+        {"ground error mean (m)", finite_mean(ground_m)},
+        {"ground error median (m)", finite_median(ground_m)},
+        {"ground error max (m)", ground_m.hasNaN() ? 0.0 : ground_m.maxCoeff()},
+        {"frames more than 1.5 m off", off},
+        {"companion error", "no truth exists for the companion"},
+        {"live loop frames/s", live_fps}}},
+      {"live loop per stage (ms)",
+       {{"silhouette", stage_json(silhouette_ms)},
+        {"track", stage_json(track_ms)},
+        {"respond", stage_json(respond_ms)},
+        {"composite", stage_json(composite_ms)},
+        {"total", stage_json(total_ms)}}},
+      {"configuration",
+       {{"scene", "street"},
+        {"quick", args.quick},
+        {"seed", args.seed},
+        {"threads", args.threads},
+        {"footage fps", fps},
+        {"companion trained on", "CMU 20_04 / 21_04 (synchronized walk)"},
+        {"companion", companion_choice.chosen},
+        {"tracking states", config.track_states},
+        {"annealing layers", config.layers},
+        {"particles", config.particles},
+        {"composite codec", composite->codec_name()},
+        {"wall time (s)", wall_s}}}};
+  ReportContent content;
+  content.title = "duet demo: the street";
+  content.subtitle = fmt::format(
+      "person {} of vtest.avi (PETS 2009), tracked live from their first annotated box (frame {}, "
+      "{} frames at {} fps), and a companion trained on the CMU synchronized walk; the companion "
+      "has no truth",
+      args.person, first_frame, n, fps);
+  content.metrics = metrics;
+  content.error_charts.push_back({"Tracked person's ground error against the annotation",
+                                  "frame",
+                                  "ground error (m)",
+                                  {},
+                                  {{"pelvis on the ground", to_vector(ground_m)}}});
+  content.error_charts.push_back({"Live loop time per frame",
+                                  "frame",
+                                  "ms",
+                                  {},
+                                  {{"silhouette", silhouette_ms},
+                                   {"track", track_ms},
+                                   {"respond", respond_ms},
+                                   {"composite", composite_ms},
+                                   {"total", total_ms}}});
+  content.stills = stills;
+  content.viewer_href = "viewer.html";
+  write_report((out / "report.html").string(), content);
+  nlohmann::json summary = metrics;
+  summary["files"] = {{"report", (out / "report.html").string()},
+                      {"viewer", (out / "viewer.html").string()},
+                      {"composite", composite->path().string()},
+                      {"a_tracked", (out / "a_tracked.csv").string()},
+                      {"b_csv", (out / "b_generated.csv").string()},
+                      {"track_model", (out / "track_model.duet").string()},
+                      {"companion_model", (out / "companion_model.duet").string()}};
+  write_file_atomically(out / "summary.json",
+                        [&](std::ostream& s) { s << summary.dump(2) << '\n'; });
+  if (args.json) {
+    print_json(summary);
+    return;
+  }
+  fmt::print("duet demo (street scene) wrote, in {}:\n", out.string());
+  for (const auto& [key, value] : summary["files"].items())
+    fmt::print("  {:<16} {}\n", key, value.get<std::string>());
+  fmt::print(
+      "person {} tracked over {} frames from frame {}: ground error {:.2f} m mean ({:.2f} median), "
+      "{} frames more than 1.5 m off; the companion has no truth; live loop {:.1f} frames/s; "
+      "{:.0f} "
+      "s in all\n",
+      args.person, n, first_frame, finite_mean(ground_m), finite_median(ground_m), off, live_fps,
+      wall_s);
+}
+
 void run(const DemoArgs& args) {
+  if (args.scene == "street") return run_street(args);
   const auto started = Clock::now();
   const DemoPlan plan = plan_for(args.scene, args.quick);
   const DemoConfig& config = plan.config;
@@ -689,6 +949,13 @@ void setup(CLI::App& root) {
                    "what the demo shows: pull (default: A pulls B, CMU 18/19 take 06 held "
                    "out) or squats (CMU 22_14/23_14, the second half held out)")
       ->check(CLI::IsMember(demo_scenes()));
+  command->add_option(
+      "--person", args->person,
+      "street: the annotated person of pets2009-gt/gt-dev.txt to track (default 2)");
+  command
+      ->add_option("--frames", args->frames,
+                   "street: frames of the person's stay to run (default 150; 0: all)")
+      ->check(CLI::NonNegativeNumber);
   command->add_flag("--quick", args->quick, "a short, coarse configuration (for CI)");
   command->add_option("--out", args->out, "output folder (default duet-demo/)");
   command->add_option("--seed", args->seed, "the one seed of every random choice (default 1)");

@@ -119,6 +119,36 @@ TEST(DemoCli, SquatsSceneHoldsOutTheSecondHalf) {
   EXPECT_EQ(summary.at("headline").at("frames").get<int>(), 24);
 }
 
+TEST(DemoCli, StreetSceneTracksARealPedestrianAndWritesTheCompanion) {
+  DUET_REQUIRE_DATA("cmu/20_04.bvh");
+  DUET_REQUIRE_DATA("pets2009-gt/gt-dev.txt");
+  DUET_REQUIRE_DATA("video/vtest.avi");
+  TempDir dir;
+  const fs::path out = dir / "demo";
+  std::string output;
+  ASSERT_EQ(run_command("'" + duet_binary().string() +
+                            "' demo --scene street --quick --json --out '" + out.string() + "'",
+                        &output),
+            0)
+      << output;
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  const auto& headline = summary.at("headline");
+  EXPECT_EQ(headline.at("scene"), "street");
+  EXPECT_EQ(headline.at("person").get<int>(), 2);
+  EXPECT_EQ(headline.at("first frame").get<int>(), 467);  // person 2's first box in gt-dev.txt
+  EXPECT_EQ(headline.at("frames").get<int>(), 10);
+  // The start is found from the person's own box: the pelvis lands within a few metres of the
+  // annotation (a track on the wrong person would be tens of metres off on this square).
+  const double ground = headline.at("ground error mean (m)").get<double>();
+  EXPECT_TRUE(std::isfinite(ground) && ground < 3.0) << ground;
+  EXPECT_DOUBLE_EQ(summary.at("configuration").at("footage fps").get<double>(), 7.0);
+  for (const auto& [key, path] : summary.at("files").items())
+    EXPECT_TRUE(fs::exists(path.get<std::string>())) << key;
+  cv::Size size;
+  EXPECT_EQ(frame_count(summary.at("files").at("composite").get<std::string>(), &size), 10);
+  EXPECT_EQ(size, cv::Size(768, 576));
+}
+
 TEST(DemoCli, AnUnknownSceneIsAFlagError) {
   TempDir dir;
   std::string output;
