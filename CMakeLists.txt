@@ -53,6 +53,13 @@ endif()
 if(DUET_BUILD_FUZZERS)
   # Coverage instrumentation for every library the fuzzers link.
   add_compile_options(-fsanitize=fuzzer-no-link)
+  if(NOT DUET_SANITIZE)
+    # The fuzzers' sanitizers in those libraries too (DUET_SANITIZE adds its own): otherwise only
+    # the harness is checked and undefined behaviour in a reader goes unseen. Every report stops
+    # the run, so that libFuzzer keeps the input.
+    add_compile_options(-fsanitize=${DUET_FUZZ_SANITIZERS} -fno-sanitize-recover=all)
+    add_link_options(-fsanitize=${DUET_FUZZ_SANITIZERS})
+  endif()
 endif()
 
 # Stages, bottom to top (DEVELOPERS.md). A stage links only the stages below it.

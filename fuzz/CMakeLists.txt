@@ -7,6 +7,7 @@ foreach(source IN LISTS fuzz_sources)
   if(name STREQUAL "model_file_fuzzer")
     target_link_libraries(${name} PRIVATE duet_model)  # the one target above the io stage
   endif()
-  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,${DUET_FUZZ_SANITIZERS})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,${DUET_FUZZ_SANITIZERS}
+                                         -fno-sanitize-recover=all)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,${DUET_FUZZ_SANITIZERS})
 endforeach()
