@@ -4,8 +4,9 @@
 #include <fmt/ranges.h>
 
 #include <cmath>
-#include <map>
-#include <set>
+#include <string_view>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "duet/io/error.hpp"
 
@@ -27,7 +28,7 @@ void validate(const MotionClip& clip, const std::string& what) {
     problems += fmt::format("; {} columns for {} points (expected {})", clip.positions_mm.cols(),
                             clip.points(), 3 * clip.points());
   }
-  std::set<std::string> seen;
+  std::unordered_set<std::string_view> seen;
   for (const auto& name : clip.point_names) {
     if (!seen.insert(name).second) problems += fmt::format("; point name '{}' repeated", name);
   }
@@ -35,15 +36,29 @@ void validate(const MotionClip& clip, const std::string& what) {
 }
 
 std::vector<std::string> make_point_names_unique(std::vector<std::string>& names) {
-  const std::set<std::string> original(names.begin(), names.end());
-  if (original.size() == names.size()) return {};
-  std::set<std::string> taken;
+  // Hash sets throughout: a C3D file names up to 65 535 points, and an ordered set compares
+  // strings about log2(n) = 16 times a lookup where a hash set compares once.
+  {
+    std::unordered_set<std::string_view> seen;
+    seen.reserve(names.size());
+    bool repeated = false;
+    for (const auto& name : names) {
+      if (!seen.insert(name).second) {
+        repeated = true;
+        break;
+      }
+    }
+    if (!repeated) return {};
+  }
+  const std::unordered_set<std::string> original(names.begin(), names.end());
+  std::unordered_set<std::string> taken;
+  taken.reserve(names.size());
   // For each repeated name, in the order of its first repeat: its renamed copies.
   std::vector<std::string> order;
-  std::map<std::string, std::vector<std::string>> renamed;
+  std::unordered_map<std::string, std::vector<std::string>> renamed;
   // The next suffix to try per name: starting each repeat at _2 again made a label repeated n
   // times cost n² tries (a fuzzed C3D file with 65 535 equal labels took seconds).
-  std::map<std::string, std::size_t> next_suffix;
+  std::unordered_map<std::string, std::size_t> next_suffix;
   for (auto& name : names) {
     if (taken.insert(name).second) continue;
     auto& copies = renamed[name];

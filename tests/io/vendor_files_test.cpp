@@ -200,5 +200,32 @@ TEST(UniqueNamesAtScale, ManyRepeatsOfOneLabelAreNumberedInOrder) {
   EXPECT_EQ(names.back(), "P_65535");
 }
 
+// 65 535 distinct names (what a C3D header count allows, labels "P1" … when none are given): no
+// report, nothing renamed.
+TEST(UniqueNamesAtScale, ManyDistinctNamesAreLeftAlone) {
+  std::vector<std::string> names;
+  for (int i = 1; i <= 65535; ++i) names.push_back("P" + std::to_string(i));
+  const std::vector<std::string> before = names;
+  EXPECT_TRUE(make_point_names_unique(names).empty());
+  EXPECT_EQ(names, before);
+}
+
+TEST(ValidateTest, NamesEachRepeatedPointName) {
+  MotionClip clip;
+  clip.fps = 100.0;
+  clip.point_names = {"B", "A", "B", "C", "A", "B"};
+  clip.positions_mm = Eigen::MatrixXd::Zero(1, 18);
+  try {
+    validate(clip, "clip");
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_STREQ(e.what(),
+                 "clip: invalid motion; point name 'B' repeated; point name 'A' repeated; point "
+                 "name 'B' repeated");
+  }
+  clip.point_names = {"B", "A", "C", "A_2", "B_2", "B_3"};
+  EXPECT_NO_THROW(validate(clip, "clip"));
+}
+
 }  // namespace
 }  // namespace duet
