@@ -399,7 +399,9 @@ GaussianHmm GaussianHmm::from_json(const nlohmann::json& j, const std::string& s
   auto fail = [&](const std::string& expected) -> ParseError {
     return ParseError(source, FileLocation{}, expected);
   };
-  if (!j.is_object() || j.value("type", std::string()) != "gaussian_hmm") {
+  // Compared as JSON: json::value("type", std::string()) throws a library exception where "type"
+  // is there but not a string.
+  if (!j.is_object() || !j.contains("type") || j["type"] != "gaussian_hmm") {
     throw fail("an object with \"type\": \"gaussian_hmm\"");
   }
   for (const char* key : {"initial", "transition"}) {

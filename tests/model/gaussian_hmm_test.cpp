@@ -141,6 +141,20 @@ TEST(GaussianHmm, FromJsonRejectsInconsistentBody) {
   EXPECT_THROW(GaussianHmm::from_json(nlohmann::json::object(), "bad.model"), ParseError);
 }
 
+// A "type" that is not a string (a fuzzed model file repeated the key with a number, and JSON
+// keeps the last) is a ParseError, not the JSON library's type error.
+TEST(GaussianHmm, FromJsonRejectsATypeThatIsNotAString) {
+  for (const nlohmann::json& type :
+       {nlohmann::json(1), nlohmann::json::array(), nlohmann::json()}) {
+    nlohmann::json j = two_state_1d().to_json();
+    j["type"] = type;
+    EXPECT_THROW(GaussianHmm::from_json(j, "bad.model"), ParseError) << type.dump();
+  }
+  nlohmann::json j = two_state_1d().to_json();
+  j["type"] = "gaussian_hmm";
+  EXPECT_NO_THROW(GaussianHmm::from_json(j, "good.model"));
+}
+
 TEST(GaussianHmm, FixedEmissionsOnlyMoveTransitions) {
   GaussianHmm model = two_state_1d();
   std::mt19937_64 rng(4);
