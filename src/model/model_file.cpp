@@ -183,8 +183,11 @@ Eigen::MatrixXd matrix_from_json(const nlohmann::json& j, const std::string& whe
   }
   const auto r = rows.get<Eigen::Index>();
   const auto c = cols.get<Eigen::Index>();
-  if (!data.is_array() || static_cast<Eigen::Index>(data.size()) != r * c) {
-    throw bad(fmt::format("expected \"data\" to hold rows × cols = {} numbers", r * c));
+  // rows × cols must not overflow (4294967296 × 4294967296 would be undefined behaviour), and a
+  // product above what "data" holds is wrong whatever it is.
+  if (!data.is_array() || (c != 0 && r > static_cast<Eigen::Index>(data.size()) / c) ||
+      static_cast<Eigen::Index>(data.size()) != r * c) {
+    throw bad(fmt::format("expected \"data\" to hold rows × cols = {} × {} numbers", r, c));
   }
   Eigen::MatrixXd m(r, c);
   for (Eigen::Index i = 0; i < r * c; ++i) {

@@ -139,5 +139,22 @@ TEST(ModelFile, MatrixOfWrongShapeNamesTheKey) {
   EXPECT_THROW(vector_from_json(nlohmann::json::array({1, "x"}), "v"), ParseError);
 }
 
+// Counts whose product overflows 64 bits (2³² × 2³² wraps to 0, which an empty "data" would
+// match) are a ParseError; so are counts that hold more than "data" has.
+TEST(ModelFile, MatrixCountsBeyondTheDataAreRefused) {
+  const std::int64_t big = std::int64_t{1} << 32;
+  for (const auto& [rows, cols] :
+       {std::pair{big, big}, std::pair{big, std::int64_t{1}}, std::pair{std::int64_t{0}, big}}) {
+    nlohmann::json j = {{"rows", rows}, {"cols", cols}, {"data", nlohmann::json::array()}};
+    if (rows == 0) {
+      EXPECT_EQ(matrix_from_json(j, "m").size(), 0);  // 0 × 2³² is empty, as "data" is
+    } else {
+      EXPECT_THROW(matrix_from_json(j, "m"), ParseError) << j.dump();
+    }
+  }
+  const nlohmann::json two = {{"rows", 1}, {"cols", 2}, {"data", {1.0, 2.0}}};
+  EXPECT_EQ(matrix_from_json(two, "m"), (Eigen::MatrixXd(1, 2) << 1.0, 2.0).finished());
+}
+
 }  // namespace
 }  // namespace duet
