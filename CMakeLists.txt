@@ -83,7 +83,7 @@ target_compile_definitions(duet PRIVATE DUET_VERSION="${PROJECT_VERSION}"
                                         DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 duet_set_warnings(duet)
 include(cmake/DuetWeb.cmake)
-duet_add_web_bundles(duet ENTRIES viewer report)
+duet_add_web_bundles(duet ENTRIES viewer report FILES report.css)
 set_target_properties(duet PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 if(DUET_BUILD_TESTS)

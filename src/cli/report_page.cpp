@@ -79,56 +79,6 @@ bool is_relative_reference(const std::string& href) {
   return delimiter != std::string::npos && delimiter < colon;
 }
 
-constexpr std::string_view kCss = R"css(
-:root { --ink: #1d2330; --muted: #5b6475; --line: #d9dde5; --paper: #ffffff; --band: #f5f7fa;
-        --accent: #2f6db5; }
-* { box-sizing: border-box; }
-body { margin: 0; background: var(--band); color: var(--ink);
-       font: 15px/1.5 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif; }
-header.page { background: var(--ink); color: #fff; padding: 28px 0 22px; }
-header.page > div, main, footer { max-width: 1040px; margin: 0 auto; padding: 0 24px; }
-header.page h1 { margin: 0; font-size: 26px; font-weight: 600; letter-spacing: 0.01em; }
-header.page p { margin: 6px 0 0; color: #c5cbd6; }
-nav.toc { margin-top: 14px; display: flex; flex-wrap: wrap; gap: 6px 18px; font-size: 14px; }
-nav.toc a { color: #9cc3f0; text-decoration: none; }
-nav.toc a:hover { text-decoration: underline; }
-main { padding-top: 8px; padding-bottom: 24px; }
-section.block { background: var(--paper); border: 1px solid var(--line); border-radius: 8px;
-                margin: 20px 0; padding: 18px 22px 20px; }
-section.block > h2 { margin: 0 0 4px; font-size: 19px; font-weight: 600; }
-section.block > p.note, figure.chart figcaption, p.note { color: var(--muted); font-size: 13.5px;
-                                                        margin: 2px 0 12px; }
-.tables { display: flex; flex-wrap: wrap; gap: 18px 28px; align-items: flex-start; }
-.tables > div { max-width: 100%; overflow-x: auto; }
-.tables h3 { font-size: 14px; margin: 6px 0 6px; color: var(--muted); font-weight: 600;
-             text-transform: none; }
-table.metrics { border-collapse: collapse; font-size: 13.5px; font-variant-numeric: tabular-nums; }
-table.metrics th, table.metrics td { padding: 4px 12px; border-bottom: 1px solid var(--line);
-                                     text-align: right; white-space: nowrap; }
-table.metrics th:first-child, table.metrics td:first-child { text-align: left; }
-table.metrics thead th { border-bottom: 2px solid var(--ink); font-weight: 600; }
-table.metrics tbody tr:nth-child(even) { background: var(--band); }
-table.metrics.kv td, table.metrics.kv th { text-align: left; }
-table.metrics td.text { text-align: left; white-space: normal; max-width: 420px;
-                        overflow-wrap: anywhere; }
-.charts { display: flex; flex-wrap: wrap; gap: 18px 26px; }
-figure.chart { margin: 0; min-width: 0; flex: 0 0 auto; }
-/* A caption wraps at its chart's width instead of widening the figure. */
-figure.chart figcaption { width: 0; min-width: 100%; }
-figure.chart.wide { flex: 1 1 100%; }
-figure.chart .vega-embed { display: block; }
-.gallery { display: grid; grid-template-columns: repeat(auto-fill, minmax(300px, 1fr)); gap: 16px; }
-.gallery figure { margin: 0; background: var(--band); border: 1px solid var(--line);
-                  border-radius: 6px; overflow: hidden; }
-.gallery img { display: block; width: 100%; height: auto; background: #000; }
-.gallery figcaption { padding: 6px 10px; font-size: 13.5px; color: var(--muted); }
-iframe.viewer { width: 100%; height: 620px; border: 1px solid var(--line); border-radius: 6px;
-                background: #111; }
-a { color: var(--accent); }
-p.error { color: #a4262c; font-weight: 600; }
-footer { color: var(--muted); font-size: 12.5px; padding-bottom: 28px; }
-)css";
-
 }  // namespace
 
 int report_chart_count(const ReportContent& content) {
@@ -184,7 +134,8 @@ void write_report(const std::string& path, const ReportContent& content) {
       "</footer>",
       html_escape(content.title),
       content.subtitle.empty() ? std::string() : "<p>" + html_escape(content.subtitle) + "</p>");
-  write_web_page(path, content.title, kCss, body, json, "report");
+  // The stylesheet is web/src/report.css, linked in by cmake/DuetWeb.cmake.
+  write_web_page(path, content.title, web_file("report.css"), body, json, "report");
 }
 
 }  // namespace duet::cli

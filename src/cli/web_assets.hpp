@@ -1,6 +1,6 @@
 // The front-end bundles linked into the duet binary (SPEC §10; cmake/DuetWeb.cmake): three.js
 // for `duet view`, Vega-Lite for `duet report`, each a minified esbuild bundle of
-// web/src/<name>.js.
+// web/src/<name>.js; and the files of web/src/ linked in as they are (the report's CSS).
 #pragma once
 #include <string>
 #include <string_view>
@@ -10,6 +10,10 @@ namespace duet::cli {
 /// The bundle web/src/<name>.js ("viewer", "report"); empty when duet was built with
 /// DUET_BUILD_WEB=OFF or the name is unknown.
 std::string_view web_bundle(std::string_view name);
+
+/// The file web/src/<name> as it is ("report.css": the report page's stylesheet), linked in
+/// whether or not the bundles are; empty when the name is unknown.
+std::string_view web_file(std::string_view name);
 
 /// web_bundle(name), or throws InvalidArgument naming the build option when it is missing, so a
 /// page is never written without its script. Also checks that the bundle cannot end its
