@@ -90,10 +90,10 @@ function(duet_add_web_bundles target)
 #include <string_view>
 ${section}${table}
 namespace duet::cli {
-std::string_view web_bundle(std::string_view name) {
+std::string_view web_bundle([[maybe_unused]] std::string_view name) {
 ${lookup}  return {};
 }
-std::string_view web_file(std::string_view name) {
+std::string_view web_file([[maybe_unused]] std::string_view name) {
 ${file_lookup}  return {};
 }
 }  // namespace duet::cli
