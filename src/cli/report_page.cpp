@@ -10,17 +10,11 @@
 #include <iterator>
 
 #include "duet/io/error.hpp"
+#include "duet/model/model_file.hpp"
 #include "web_assets.hpp"
 
 namespace duet::cli {
 namespace {
-
-nlohmann::json vector_json(const std::vector<double>& values) {
-  // NaN and ±∞ become null, which Vega-Lite draws as a gap in a line.
-  nlohmann::json out = nlohmann::json::array();
-  for (const double v : values) out.push_back(std::isfinite(v) ? nlohmann::json(v) : nullptr);
-  return out;
-}
 
 std::string base64(const std::string& bytes) {
   static constexpr char alphabet[] =
@@ -99,12 +93,12 @@ nlohmann::json report_data(const ReportContent& content) {
         throw DimensionError(
             fmt::format("values of series '{}' in chart '{}' (one per x value)", name, chart.title),
             static_cast<std::int64_t>(chart.x.size()), static_cast<std::int64_t>(values.size()));
-      series.push_back({{"name", name}, {"values", vector_json(values)}});
+      series.push_back({{"name", name}, {"values", values_or_null_json(values)}});
     }
     charts.push_back({{"title", chart.title},
                       {"x_label", chart.x_label},
                       {"y_label", chart.y_label},
-                      {"x", vector_json(chart.x)},
+                      {"x", values_or_null_json(chart.x)},
                       {"series", series}});
   }
   nlohmann::json models = nlohmann::json::array();

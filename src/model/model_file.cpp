@@ -203,6 +203,12 @@ nlohmann::json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return data;
 }
 
+nlohmann::json values_or_null_json(const std::vector<double>& values) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const double v : values) out.push_back(std::isfinite(v) ? nlohmann::json(v) : nullptr);
+  return out;
+}
+
 Eigen::VectorXd vector_from_json(const nlohmann::json& j, const std::string& where,
                                  const std::string& source) {
   if (!j.is_array()) {

@@ -10,16 +10,10 @@
 #include <numbers>
 
 #include "duet/io/error.hpp"
+#include "duet/model/model_file.hpp"
 
 namespace duet {
 namespace {
-
-nlohmann::json vector_json(const std::vector<double>& values) {
-  // NaN and ±∞ become null, which Vega-Lite draws as a gap in a line.
-  nlohmann::json out = nlohmann::json::array();
-  for (const double v : values) out.push_back(std::isfinite(v) ? nlohmann::json(v) : nullptr);
-  return out;
-}
 
 template <typename Index>
 nlohmann::json index_json(const std::vector<Index>& values) {
@@ -193,7 +187,7 @@ nlohmann::json ModelPictures::to_json() const {
           {"transition_threshold", transition_threshold},
           {"states", states},
           {"dims", dims},
-          {"energy_curve", vector_json(energy_curve)},
+          {"energy_curve", values_or_null_json(energy_curve)},
           {"kept_energy", kept_energy},
           {"frames_total", frames_total},
           {"points",

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace duet {
 
@@ -35,6 +36,9 @@ Eigen::MatrixXd matrix_from_json(const nlohmann::json& j, const std::string& whe
 nlohmann::json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v);
 Eigen::VectorXd vector_from_json(const nlohmann::json& j, const std::string& where,
                                  const std::string& source = "model");
+
+/// Values for a chart: NaN and ±∞ become null, which a line chart draws as a gap.
+nlohmann::json values_or_null_json(const std::vector<double>& values);
 
 /// 64-bit FNV-1a of a byte string.
 std::uint64_t fnv1a64(std::string_view bytes);
