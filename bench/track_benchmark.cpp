@@ -1,7 +1,8 @@
-// Tracking benchmarks (issue #5, SPEC §5): one likelihood evaluation (BodyTracker::energy, the
-// sampled edge + region terms) against the straightforward baseline (render the whole
-// silhouette mask with BodyRenderer::silhouette and compare every pixel with the observation),
-// and one whole frame (BodyTracker::track, M × N evaluations plus resampling) at 320×240 and
+// Tracking benchmarks (SPEC §5): one likelihood evaluation (BodyTracker::energy, the
+// sampled edge + region terms, with and without the foot term) against the straightforward
+// baseline (render the whole silhouette mask with BodyRenderer::silhouette and compare every
+// pixel with the observation), one frame's observation with and without the foot pixel, and
+// one whole frame (BodyTracker::track, M × N evaluations plus resampling) at 320×240 and
 // 768×576 on 1 and 2 threads, and its scaling with the particle count. The motion model is
 // trained once on CMU 18_01 + 19_01 (body frame, 8 states); the frames are exact renders of
 // 18_01's frame 10 through a camera 4 m away.
@@ -95,10 +96,14 @@ duet::BodyTrackerOptions tracker_options(int particles, int threads) {
   return o;
 }
 
+// Arguments: width, foot term (0 off, 1 at the default weight, or 0.1 where that is 0).
 void BM_Energy(benchmark::State& state) {
   if (!scene().ok) return state.SkipWithError("CMU data not found (DUET_DATA)");
   const Frame f = make_frame(static_cast<int>(state.range(0)));
-  const duet::BodyTracker tracker(f.camera, scene().model, tracker_options(256, 1));
+  duet::BodyTrackerOptions options = tracker_options(256, 1);
+  const double default_foot = options.foot_weight > 0.0 ? options.foot_weight : 0.1;
+  options.foot_weight = state.range(1) != 0 ? default_foot : 0.0;
+  const duet::BodyTracker tracker(f.camera, scene().model, options);
   const duet::BodyState truth =
       tracker.state_from_pose(scene().clip.positions_mm.row(kFrame).transpose());
   for (auto _ : state) benchmark::DoNotOptimize(tracker.energy(truth, f.observation));
@@ -130,8 +135,9 @@ void BM_TrackFrame(benchmark::State& state) {
   if (!scene().ok) return state.SkipWithError("CMU data not found (DUET_DATA)");
   const Frame f = make_frame(static_cast<int>(state.range(0)));
   const int particles = static_cast<int>(state.range(1));
-  duet::BodyTracker tracker(f.camera, scene().model,
-                            tracker_options(particles, static_cast<int>(state.range(2))));
+  duet::BodyTrackerOptions options = tracker_options(particles, static_cast<int>(state.range(2)));
+  if (state.range(3) == 0) options.foot_weight = 0.0;  // else the default
+  duet::BodyTracker tracker(f.camera, scene().model, options);
   tracker.initialise(tracker.state_from_pose(scene().clip.positions_mm.row(kFrame).transpose()));
   long evaluations = 0;
   for (auto _ : state) evaluations += tracker.track(f.observation).report.evaluations;
@@ -141,22 +147,46 @@ void BM_TrackFrame(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(evaluations), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK(BM_Energy)->Arg(320)->Arg(768);
+// The observation of one frame (edges, smoothed silhouette, coverage points) with and without
+// the foot pixel (one connected-components pass over the cleaned mask).
+void BM_MakeObservation(benchmark::State& state) {
+  if (!scene().ok) return state.SkipWithError("CMU data not found (DUET_DATA)");
+  const int width = static_cast<int>(state.range(0));
+  const duet::Camera camera = camera_of_width(scene().clip, width);
+  const auto mapping = *duet::find_vertex_mapping(scene().clip.point_names);
+  const auto cones =
+      duet::body_cones(duet::body_vertex_matrix(duet::body_vertices(scene().clip, mapping), kFrame),
+                       duet::default_body_size());
+  const duet::RenderedBody rendered = duet::render_shaded(camera, cones, duet::ShadingOptions{});
+  duet::ObservationOptions options;
+  options.locate_foot = state.range(1) != 0;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(duet::make_observation(rendered.colour, rendered.mask, options));
+  state.SetItemsProcessed(state.iterations());
+}
+
+BENCHMARK(BM_Energy)->ArgNames({"width", "foot"})->ArgsProduct({{320, 768}, {0, 1}});
+BENCHMARK(BM_MakeObservation)
+    ->ArgNames({"width", "foot"})
+    ->ArgsProduct({{320, 768}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EnergyBaselineFullMask)->Arg(320)->Arg(768);
 // Thesis setting 10 × 256: both image sizes, 1 and 2 threads (real time: the frame's wall
 // clock, since two threads' CPU time would double-count).
+// foot 1: the default options; foot 0: the same without the foot term.
 BENCHMARK(BM_TrackFrame)
-    ->ArgNames({"width", "particles", "threads"})
-    ->Args({320, 256, 1})
-    ->Args({320, 256, 2})
-    ->Args({768, 256, 1})
-    ->Args({768, 256, 2})
+    ->ArgNames({"width", "particles", "threads", "foot"})
+    ->Args({320, 256, 1, 1})
+    ->Args({320, 256, 2, 1})
+    ->Args({320, 256, 2, 0})
+    ->Args({768, 256, 1, 1})
+    ->Args({768, 256, 2, 1})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 // Scaling with particles at 320×240 on 2 threads.
 BENCHMARK(BM_TrackFrame)
-    ->ArgNames({"width", "particles", "threads"})
-    ->ArgsProduct({{320}, {64, 128, 512, 1024}, {2}})
+    ->ArgNames({"width", "particles", "threads", "foot"})
+    ->ArgsProduct({{320}, {64, 128, 512, 1024}, {2}, {1}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 

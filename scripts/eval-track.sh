@@ -8,7 +8,12 @@
 # the default camera, the true first frame (--conditions own --start truth).
 # Needs `duet train hmm --frame body` (the tracker's prior must be in the body frame).
 # Usage: scripts/eval-track.sh [BUILD_DIR] [OUT_DIR]; FRAMES=N tracks the first N frames of
-# each trial (0 = all), SEEDS=K seeds (default 3), PARTICLES=N (default 256).
+# each trial (0 = all), SEEDS=K seeds (default 3), PARTICLES=N (default 256), EXTRA="FLAGS"
+# more `eval track` flags for every run (e.g. EXTRA="--foot-weight 0"), SETTINGS the runs per
+# trial and seed (default "standard:auto own:truth"), TRIALS the held-out trials (default
+# "18_01:not18 19_01:not19": trial:model, models trained here on the other three trials;
+# "20_04:not18 21_04:not19" tracks trials that neither model saw nor the table reports, for
+# choosing a setting away from the held-out results).
 set -euo pipefail
 build=${1:-build}
 out=${2:-/tmp/duet-eval-track}
@@ -16,6 +21,9 @@ data=${DUET_DATA:-../shared/data}
 frames=${FRAMES:-0}
 seeds=${SEEDS:-3}
 particles=${PARTICLES:-256}
+read -r -a extra <<<"${EXTRA:-}"
+settings=${SETTINGS:-standard:auto own:truth}
+trials=${TRIALS:-18_01:not18 19_01:not19}
 duet="$build/duet"
 mkdir -p "$out"
 
@@ -30,21 +38,26 @@ train() {  # train MODEL TRIAL…
     --out "$model"
 }
 
-train "$out/not18.json" 19_01 22_14 23_14
-train "$out/not19.json" 18_01 22_14 23_14
+# REUSE_MODELS=1 keeps models already in OUT_DIR (runs that differ only in tracker flags).
+if [[ ${REUSE_MODELS:-0} != 1 || ! -f $out/not18.json ]]; then
+  train "$out/not18.json" 19_01 22_14 23_14
+fi
+if [[ ${REUSE_MODELS:-0} != 1 || ! -f $out/not19.json ]]; then
+  train "$out/not19.json" 18_01 22_14 23_14
+fi
 
-for held in 18_01:not18 19_01:not19; do
+for held in $trials; do
   trial=${held%%:*}
   model=${held##*:}
   for seed in $(seq 1 "$seeds"); do
-    for setting in standard:auto own:truth; do
+    for setting in $settings; do
       conditions=${setting%%:*}
       start=${setting##*:}
       tag="$trial-$conditions-$start-10x$particles-seed$seed"
       # --drop-first 1 drops the BVH T-pose (frame 0 after resampling to the model's 30 fps).
       "$duet" eval track --motion "$data/cmu/$trial.bvh" --unit cmu --drop-first 1 \
         --model "$out/$model.json" --layers 10 --particles "$particles" --seed "$seed" \
-        --frames "$frames" --conditions "$conditions" --start "$start" --json \
+        --frames "$frames" --conditions "$conditions" --start "$start" --json "${extra[@]}" \
         --plot "$out/plots-$tag" >"$out/$tag.json"
     done
   done

@@ -43,6 +43,11 @@ void add_tracker_flags(CLI::App* command, TrackerFlags& flags) {
       fmt::format("weight of keeping the lowest foot at its first-frame height (default {})",
                   t.ground_weight));
   command->add_option(
+      "--foot-weight", t.foot_weight,
+      fmt::format("weight of keeping the body's lowest image point on the silhouette's foot "
+                  "point in depth, on the floor; 0 = off (default {})",
+                  t.foot_weight));
+  command->add_option(
       "--scale-sigma", t.sigma_scale,
       fmt::format("diffusion of the person's size (x the model's) per frame, 0 = hold the start's "
                   "(default {})",
@@ -74,7 +79,7 @@ void check_tracker_flags(const TrackerFlags& flags, std::string& problems) {
        {std::pair{"--edge-weight", t.edge_weight}, std::pair{"--region-weight", t.region_weight},
         std::pair{"--coverage-weight", t.coverage_weight},
         std::pair{"--prior-weight", t.prior_weight}, std::pair{"--ground-weight", t.ground_weight},
-        std::pair{"--scale-sigma", t.sigma_scale}}) {
+        std::pair{"--scale-sigma", t.sigma_scale}, std::pair{"--foot-weight", t.foot_weight}}) {
     if (!(value >= 0.0) || !std::isfinite(value))
       problems += fmt::format("; {} must be finite and ≥ 0, got {}", flag, value);
   }

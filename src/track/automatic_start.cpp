@@ -24,7 +24,7 @@ void AutomaticStartOptions::validate() const {
   if (!problems.empty()) throw InvalidArgument("automatic start" + problems);
 }
 
-std::optional<SilhouetteFoot> silhouette_foot(const Camera& camera, const cv::Mat& mask) {
+std::optional<SilhouetteFoot> silhouette_foot_pixel(const cv::Mat& mask) {
   if (mask.empty()) return std::nullopt;
   cv::Mat binary;
   if (mask.type() == CV_8U) {
@@ -66,6 +66,8 @@ std::optional<SilhouetteFoot> silhouette_foot(const Camera& camera, const cv::Ma
       member[static_cast<std::size_t>(i)] = 1;
       foot.area_px += stats.at<int>(i, cv::CC_STAT_AREA);
       foot.box |= box;
+    } else {
+      foot.other_area_px = std::max(foot.other_area_px, stats.at<int>(i, cv::CC_STAT_AREA));
     }
   }
   // The lowest rows' median column: a swinging arm or a trailing leg moves the box's centre,
@@ -85,6 +87,19 @@ std::optional<SilhouetteFoot> silhouette_foot(const Camera& camera, const cv::Ma
   // Pixel centres are at integer coordinates: column x covers [x − ½, x + ½], the blob's lowest
   // row ends at bottom − ½.
   foot.foot_px = Eigen::Vector2d(static_cast<double>(columns[columns.size() / 2]), bottom - 0.5);
+  return foot;
+}
+
+bool foot_pixel_is_reliable(const SilhouetteFoot& foot, cv::Size image) {
+  const bool clear_of_borders = foot.box.x > 0 && foot.box.x + foot.box.width < image.width &&
+                                foot.box.y + foot.box.height < image.height;
+  return clear_of_borders && 10 * foot.other_area_px < foot.area_px;
+}
+
+std::optional<SilhouetteFoot> silhouette_foot(const Camera& camera, const cv::Mat& mask) {
+  std::optional<SilhouetteFoot> found = silhouette_foot_pixel(mask);
+  if (!found) return std::nullopt;
+  SilhouetteFoot& foot = *found;
   try {
     foot.ground_mm = camera.pixel_to_plane(foot.foot_px, 0.0);
   } catch (const NumericalError&) {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "duet/io/error.hpp"
 #include "duet/model/dual_hmm.hpp"
 #include "duet/render/sample_points.hpp"
+#include "duet/track/automatic_start.hpp"
 
 namespace duet {
 namespace {
@@ -119,7 +121,7 @@ void BodyTrackerOptions::validate() const {
         std::pair{"ground sigma", sigma_ground_mm}, std::pair{"height sigma", sigma_height_mm},
         std::pair{"heading sigma", sigma_heading_rad}, std::pair{"scale sigma", sigma_scale},
         std::pair{"coefficient sigma", sigma_coefficients},
-        std::pair{"ground weight", ground_weight}}) {
+        std::pair{"ground weight", ground_weight}, std::pair{"foot weight", foot_weight}}) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
       problems += fmt::format("; {} must be finite and ≥ 0, got {}", name, value);
     }
@@ -127,6 +129,13 @@ void BodyTrackerOptions::validate() const {
   if (!(min_scale > 0.0 && min_scale <= 1.0 && max_scale >= 1.0 && std::isfinite(max_scale))) {
     problems += fmt::format("; scale bounds must satisfy 0 < min ≤ 1 ≤ max, got [{}, {}]",
                             min_scale, max_scale);
+  }
+  if (!(foot_scale_mm > 0.0) || !std::isfinite(foot_scale_mm)) {
+    problems += fmt::format("; foot scale must be finite and > 0 mm, got {}", foot_scale_mm);
+  }
+  if (!(foot_cap_mm >= foot_scale_mm) || !std::isfinite(foot_cap_mm)) {
+    problems += fmt::format("; foot cap must be finite and ≥ the foot scale ({} mm), got {}",
+                            foot_scale_mm, foot_cap_mm);
   }
   if (!(prior_pull >= 0.0 && prior_pull <= 1.0)) {
     problems += fmt::format("; prior pull must be in [0, 1], got {}", prior_pull);
@@ -149,14 +158,21 @@ TrackingObservation make_observation(const cv::Mat& frame, const cv::Mat& silhou
     out.silhouette = mask_float;
   }
 
+  // A 5 × 5 median first: isolated flipped pixels (salt noise) are not the person; a coverage
+  // term that asked the body to reach them would pull it apart, and one under the feet would
+  // move the foot pixel down.
+  cv::Mat cleaned;
+  if (options.coverage_samples > 0 || options.locate_foot) {
+    cv::medianBlur(silhouette_mask, cleaned, 5);
+  }
+  if (options.locate_foot) {
+    const std::optional<SilhouetteFoot> foot = silhouette_foot_pixel(cleaned);
+    if (foot && foot_pixel_is_reliable(*foot, cleaned.size())) out.foot_px = foot->foot_px;
+  }
   if (options.coverage_samples > 0) {
     // Even stride over the foreground in row-major order: deterministic, and the points spread
     // over the whole person in proportion to its area.
-    // A 5 × 5 median first: isolated flipped pixels (salt noise) are not the person, and a
-    // coverage term that asked the body to reach them would pull it apart.
     std::vector<cv::Point> foreground;
-    cv::Mat cleaned;
-    cv::medianBlur(silhouette_mask, cleaned, 5);
     cv::findNonZero(cleaned, foreground);
     const std::size_t wanted = static_cast<std::size_t>(options.coverage_samples);
     const std::size_t count = std::min(wanted, foreground.size());
@@ -217,7 +233,8 @@ class BodyTracker::Model final : public ParticleModel {
   void set_observation(const TrackingObservation* observation) { observation_ = observation; }
 
   double energy(const Particle& particle) const override {
-    return tracker_.energy_of(to_state(particle), *observation_);
+    return tracker_.energy_of(to_state(particle), *observation_,
+                              tracker_.frame_foot_ ? &*tracker_.frame_foot_ : nullptr);
   }
 
   void predict(Particle& particle, std::mt19937_64& rng) const override {
@@ -314,6 +331,11 @@ BodyTracker::BodyTracker(const Camera& camera, MotionModel model, BodyTrackerOpt
     vertex_present_[static_cast<std::size_t>(v)] = vertex_weights_.row(v).cwiseAbs().sum() != 0.0;
   }
   particle_model_ = std::make_unique<Model>(*this);
+  Eigen::Matrix3d pixel_from_floor;
+  pixel_from_floor << camera_.R.col(0), camera_.R.col(2), camera_.t;
+  pixel_from_floor = camera_.K * pixel_from_floor;
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(pixel_from_floor);
+  if (lu.isInvertible()) floor_from_pixel_ = lu.inverse();
 }
 
 BodyTracker::~BodyTracker() = default;
@@ -358,11 +380,91 @@ void BodyTracker::vertices_into(const BodyState& state, BodyVertexMatrix& vertic
 }
 
 double BodyTracker::energy(const BodyState& state, const TrackingObservation& observation) const {
-  return energy_of(state, observation);
+  const std::optional<FootReference> foot =
+      options_.foot_weight > 0.0 ? foot_reference(observation) : std::nullopt;
+  return energy_of(state, observation, foot ? &*foot : nullptr);
 }
 
-double BodyTracker::energy_of(const BodyState& state,
-                              const TrackingObservation& observation) const {
+double foot_penalty(double offset_mm, double scale_mm, double cap_mm) {
+  const double u = std::min(std::abs(offset_mm), cap_mm) / scale_mm;
+  return u <= 1.0 ? u * u : 2.0 * u - 1.0;
+}
+
+std::optional<BodyTracker::FootReference> BodyTracker::foot_reference(
+    const TrackingObservation& observation) const {
+  if (!observation.foot_px || !floor_from_pixel_) return std::nullopt;
+  Eigen::Vector3d floor;
+  try {
+    floor = camera_.pixel_to_plane(*observation.foot_px, 0.0);
+  } catch (const NumericalError&) {
+    return std::nullopt;  // above the horizon: the pixel fixes no floor point
+  }
+  FootReference out;
+  const Eigen::Vector3d c = camera_.to_camera(floor);
+  out.depth_mm = c.z();
+  // The foot pixel without lens distortion (K applied to the ray's normalised direction); near
+  // the foot the same shift undistorts the body's lowest pixel, which lies a few pixels away.
+  const Eigen::Vector3d undistorted = camera_.K * (c / c.z());
+  out.undistort_px = undistorted.head<2>() - *observation.foot_px;
+  Eigen::Vector3d away = floor - camera_.centre_world();
+  away.y() = 0.0;
+  if (away.norm() > 0.0) away.normalize();
+  // Under a camera looking straight down the floor has no "away"; keep the factor from blowing
+  // up there (the depth difference is then read as at most 5 × the floor distance).
+  out.depth_per_floor_mm = std::max(camera_.R.row(2).dot(away), 0.2);
+  return out;
+}
+
+double BodyTracker::foot_offset_of(const std::vector<ProjectedCone>& projected,
+                                   const FootReference& foot) const {
+  // The lowest point of the outline: each end ellipse c + R (aspect cos θ · axis + sin θ ·
+  // across) reaches its largest row at cos θ ∝ aspect · axis.y, sin θ ∝ across.y.
+  double best_row = -std::numeric_limits<double>::infinity();
+  Eigen::Vector2d lowest = Eigen::Vector2d::Zero();
+  for (const ProjectedCone& cone : projected) {
+    if (!cone.visible) continue;
+    const Eigen::Vector2d a = cone.aspect * cone.axis_dir;
+    const double reach = std::hypot(a.y(), cone.across.y());
+    for (int end = 0; end < 2; ++end) {
+      const double r = cone.radius_px[static_cast<std::size_t>(end)];
+      const Eigen::Vector2d& centre = cone.centre_px[static_cast<std::size_t>(end)];
+      const double row = centre.y() + r * reach;
+      if (!(row > best_row)) continue;
+      best_row = row;
+      lowest = centre;
+      if (reach > 0.0) lowest += r * (a * a.y() + cone.across * cone.across.y()) / reach;
+    }
+  }
+  if (!std::isfinite(best_row)) return options_.foot_cap_mm;
+  const Eigen::Vector2d undistorted = lowest + foot.undistort_px;
+  const Eigen::Vector3d q = *floor_from_pixel_ * undistorted.homogeneous();
+  const Eigen::Vector3d floor(q.x() / q.z(), 0.0, q.y() / q.z());
+  const double depth = camera_.to_camera(floor).z();
+  // A ray that meets the floor behind the camera (or not at all) is beyond every cap.
+  if (!(depth > 0.0) || !std::isfinite(depth)) return options_.foot_cap_mm;
+  return (depth - foot.depth_mm) / foot.depth_per_floor_mm;
+}
+
+std::optional<double> BodyTracker::foot_offset_mm(const BodyState& state,
+                                                  const TrackingObservation& observation) const {
+  if (state.coefficients.size() != model_.eigenspace.dims()) {
+    throw DimensionError("body state coefficients", model_.eigenspace.dims(),
+                         state.coefficients.size());
+  }
+  const std::optional<FootReference> foot = foot_reference(observation);
+  if (!foot) return std::nullopt;
+  std::vector<TruncatedCone> cones;
+  BodySize size;
+  BodyVertexMatrix vertices;
+  vertices_into(state, vertices);
+  body_cones(vertices, scaled_body_size(state.scale, size), cones);
+  std::vector<ProjectedCone> projected;
+  for (const TruncatedCone& cone : cones) projected.push_back(project_cone(camera_, cone));
+  return foot_offset_of(projected, *foot);
+}
+
+double BodyTracker::energy_of(const BodyState& state, const TrackingObservation& observation,
+                              const FootReference* foot) const {
   // Per-thread scratch: energy() runs concurrently on the particles of a layer.
   thread_local std::vector<TruncatedCone> cones;
   thread_local SampleWorkspace workspace;
@@ -407,6 +509,10 @@ double BodyTracker::energy_of(const BodyState& state,
   if (options_.ground_weight > 0.0) {
     const double lift = (lowest_foot_mm(vertices) - foot_height_mm_) / 100.0;
     if (std::isfinite(lift)) energy += options_.ground_weight * lift * lift;
+  }
+  if (foot != nullptr && options_.foot_weight > 0.0) {
+    energy += options_.foot_weight * foot_penalty(foot_offset_of(workspace.projected, *foot),
+                                                  options_.foot_scale_mm, options_.foot_cap_mm);
   }
   if (options_.use_hmm_prior && options_.prior_weight > 0.0 && state.hmm_state >= 0) {
     const Gaussian& g = model_.hmm.emission().state(state.hmm_state);
@@ -585,7 +691,7 @@ BodyState BodyTracker::state_from_silhouette(const TrackingObservation& observat
     s.heading_rad = wrap_angle(k * std::numbers::pi / 4.0);
     s.coefficients = model_.hmm.emission().state(start_state).mean();
     s.hmm_state = static_cast<int>(start_state);
-    const double e = energy_of(s, observation);
+    const double e = energy(s, observation);
     if (e < best_energy) {
       best_energy = e;
       best_state = s;
@@ -600,6 +706,7 @@ TrackedFrame BodyTracker::track(const TrackingObservation& observation) {
     throw DimensionError("tracking observation width", camera_.width, observation.edges.cols);
   }
   particle_model_->set_observation(&observation);
+  frame_foot_ = options_.foot_weight > 0.0 ? foot_reference(observation) : std::nullopt;
   Eigen::VectorXd sigma(kStateHeader + model_.eigenspace.dims());
   sigma.head<kStateHeader>() << options_.sigma_ground_mm, options_.sigma_ground_mm,
       options_.sigma_height_mm, options_.sigma_heading_rad, options_.sigma_scale;
@@ -610,6 +717,7 @@ TrackedFrame BodyTracker::track(const TrackingObservation& observation) {
   TrackedFrame frame;
   const Particle estimate = filter_.step(*particle_model_, sigma, &frame.report);
   particle_model_->set_observation(nullptr);
+  frame_foot_.reset();
   frame.state = to_state(estimate);
   frame.pose_mm = world_pose(frame.state);
   frame.vertices_mm = world_vertices(frame.state);

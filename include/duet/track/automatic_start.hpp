@@ -29,7 +29,21 @@ struct SilhouetteFoot {
   cv::Rect box;
   double top_height_mm = 0.0;
   int area_px = 0;
+  /// The largest blob not counted as the person (0 when there is none): another person, a
+  /// shadow or a background error the foot point may belong to instead.
+  int other_area_px = 0;
 };
+
+/// The image part of silhouette_foot: `foot_px`, `box`, `area_px`, `other_area_px` (no camera:
+/// `ground_mm` and `top_height_mm` stay 0). nullopt when the mask is empty.
+std::optional<SilhouetteFoot> silhouette_foot_pixel(const cv::Mat& mask);
+
+/// Whether a foot pixel can be trusted to be where the person stands: the person's box is
+/// clear of the image's left, right and bottom borders (a person cut off there has their lowest
+/// visible row above their feet) and no other blob holds a tenth of the person's area or more
+/// (two people, or a large false foreground region, leave it unclear whose feet these are).
+/// An occluded foot is not seen in a mask; the tracker's foot term is robust for that reason.
+bool foot_pixel_is_reliable(const SilhouetteFoot& foot, cv::Size image);
 
 /// The foot of the person in `mask` (CV_8U: non-zero is person; CV_32F: > 0.5 is person). nullopt
 /// when the mask is empty or the foot pixel's ray misses the floor (above the horizon).

@@ -13,6 +13,7 @@
 #include "duet/io/body_model.hpp"
 #include "duet/model/motion_model.hpp"
 #include "duet/render/body_cones.hpp"
+#include "duet/render/cone_projection.hpp"
 #include "duet/track/annealed_particle_filter.hpp"
 #include "duet/vision/camera.hpp"
 
@@ -22,16 +23,21 @@ namespace duet {
 /// smoothed gradient-magnitude map, `silhouette` a smoothed foreground mask.
 /// `foreground_points`: pixel centres spread evenly (row-major stride) over the foreground of
 /// the unsmoothed mask, for the coverage term (the share of the person the model explains).
+/// `foot_px`: the silhouette's foot pixel (silhouette_foot_pixel of the mask after a 5 × 5
+/// median: the median column of the person's lowest rows, their bottom edge) where it can be
+/// trusted (foot_pixel_is_reliable), for the foot term; nullopt leaves the term out that frame.
 struct TrackingObservation {
   cv::Mat edges;
   cv::Mat silhouette;
   std::vector<cv::Point2f> foreground_points;
+  std::optional<Eigen::Vector2d> foot_px;
 };
 
 struct ObservationOptions {
   double edge_blur_sigma_px = 2.0;
   double silhouette_blur_sigma_px = 2.0;
   int coverage_samples = 160;  ///< at most this many foreground_points (0: no coverage term)
+  bool locate_foot = true;     ///< false: foot_px stays empty (no foot term)
 };
 
 /// Builds the observation from a colour or grey frame (may be empty: the edges then come from
@@ -85,6 +91,24 @@ struct BodyTrackerOptions {
   /// the axis one camera sees worst. 0.1 measured best over the held-out CMU trials and the
   /// demo (README, issue #5); 0 = the thesis's energy. Not for jumps.
   double ground_weight = 0.1;
+  /// (beyond SPEC) Factor of the foot term, ρ(Δ / foot_scale_mm): Δ is how far (mm, along the
+  /// floor in the direction the camera sees the foot) the floor point seen through the lowest
+  /// point of the body's projected outline lies behind the floor point seen through the
+  /// silhouette's foot pixel (TrackingObservation::foot_px). With a calibrated camera and a
+  /// foot on the floor, that pixel fixes the person's depth along the viewing ray, the axis the
+  /// silhouette's outline fixes worst (and only through the size, which the state also holds).
+  /// Both sides are the same construction on the same camera — the lowest image point of a
+  /// silhouette, its ray on the floor — so a lifted foot, the cone radius under the ankle and a
+  /// near-horizontal view bias both alike. Only the depth: across the view, which foot is
+  /// lowest is ambiguous while both are down (the silhouette's pixel lies between them), and
+  /// the outline fixes that axis anyway. ρ is Huber's (u² for |u| ≤ 1, 2|u| − 1 beyond),
+  /// held at its value at foot_cap_mm beyond it: an occluded foot or a shadow costs a bounded
+  /// amount. 0 switches the term off. 0.05 was chosen over 0, 0.01, 0.03, 0.05, 0.1, 0.2, 0.3 by
+  /// the mean error of the mismatched-body benchmark's rows on CMU trials neither in the
+  /// prior's training set nor in the held-out table (20_04, 21_04; 60 frames, 2 seeds; README).
+  double foot_weight = 0.05;
+  double foot_scale_mm = 100.0;   ///< Huber's δ
+  double foot_cap_mm = 500.0;     ///< |Δ| beyond this costs as much as this
   double sigma_ground_mm = 60.0;  ///< diffusion at the first layer
   double sigma_height_mm = 10.0;
   double sigma_heading_rad = 0.15;
@@ -142,6 +166,11 @@ class BodyTracker {
   BodyVertexMatrix world_vertices(const BodyState& state) const;
   /// The energy of one state on an observation (what the particles are weighed by).
   double energy(const BodyState& state, const TrackingObservation& observation) const;
+  /// The foot term's Δ (mm; positive: the body stands farther from the camera than the
+  /// silhouette's foot says), nullopt when the observation has no foot pixel or its ray misses
+  /// the floor. A body whose outline's lowest ray misses the floor gets +foot_cap_mm.
+  std::optional<double> foot_offset_mm(const BodyState& state,
+                                       const TrackingObservation& observation) const;
 
   const MotionModel& model() const { return model_; }
   const Camera& camera() const { return camera_; }
@@ -149,7 +178,17 @@ class BodyTracker {
 
  private:
   class Model;
-  double energy_of(const BodyState& state, const TrackingObservation& observation) const;
+  // The silhouette's foot on the floor, worked out once a frame for the foot term.
+  struct FootReference {
+    Eigen::Vector2d undistort_px;     // added to a pixel near the foot: its undistorted position
+    double depth_mm = 0.0;            // camera z of the foot's floor point
+    double depth_per_floor_mm = 1.0;  // camera z gained per mm along the floor, away
+  };
+  std::optional<FootReference> foot_reference(const TrackingObservation& observation) const;
+  double foot_offset_of(const std::vector<ProjectedCone>& projected,
+                        const FootReference& foot) const;
+  double energy_of(const BodyState& state, const TrackingObservation& observation,
+                   const FootReference* foot) const;
   void vertices_into(const BodyState& state, BodyVertexMatrix& vertices) const;
   double lowest_foot_mm(const BodyVertexMatrix& vertices) const;
 
@@ -171,6 +210,14 @@ class BodyTracker {
   std::unique_ptr<Model> particle_model_;
   AnnealedParticleFilter filter_;
   double foot_height_mm_ = 0.0;  // the lowest foot vertex's height in the initial state
+  // Undistorted pixel → floor point (x, z): the inverse of K [r1 r3 t]; empty when the camera
+  // centre lies on the floor plane.
+  std::optional<Eigen::Matrix3d> floor_from_pixel_;
+  std::optional<FootReference> frame_foot_;  // this frame's, while track() runs
 };
+
+/// Huber's ρ on Δ / scale (u² for |u| ≤ 1, 2|u| − 1 beyond), held at its value at `cap_mm`
+/// beyond it: the foot term per unit weight.
+double foot_penalty(double offset_mm, double scale_mm, double cap_mm);
 
 }  // namespace duet
