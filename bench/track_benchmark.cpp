@@ -96,7 +96,9 @@ duet::BodyTrackerOptions tracker_options(int particles, int threads) {
   return o;
 }
 
-// Arguments: width, foot term (0 off, 1 at the default weight, or 0.1 where that is 0).
+// Arguments: width, foot term (0 off, 1 at the default weight, or 0.1 where that is 0). With the
+// term on, every call here also finds the silhouette's foot on the floor (one pixel_to_plane),
+// which track() does once a frame: an upper bound on the term's cost a particle.
 void BM_Energy(benchmark::State& state) {
   if (!scene().ok) return state.SkipWithError("CMU data not found (DUET_DATA)");
   const Frame f = make_frame(static_cast<int>(state.range(0)));
@@ -177,6 +179,7 @@ BENCHMARK(BM_EnergyBaselineFullMask)->Arg(320)->Arg(768);
 BENCHMARK(BM_TrackFrame)
     ->ArgNames({"width", "particles", "threads", "foot"})
     ->Args({320, 256, 1, 1})
+    ->Args({320, 256, 1, 0})
     ->Args({320, 256, 2, 1})
     ->Args({320, 256, 2, 0})
     ->Args({768, 256, 1, 1})
