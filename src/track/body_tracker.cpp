@@ -166,8 +166,15 @@ TrackingObservation make_observation(const cv::Mat& frame, const cv::Mat& silhou
     cv::medianBlur(silhouette_mask, cleaned, 5);
   }
   if (options.locate_foot) {
-    const std::optional<SilhouetteFoot> foot = silhouette_foot_pixel(cleaned);
-    if (foot && foot_pixel_is_reliable(*foot, cleaned.size())) out.foot_px = foot->foot_px;
+    // The median also wears about half a pixel off a small convex foot's lowest rows, which
+    // the foot term would read as the person standing farther away (a bias of 40 mm at 5 m on
+    // 320 × 240). The mask's own pixels within one pixel of the cleaned person restore the
+    // outline there while flips farther out stay removed.
+    cv::Mat grown;
+    cv::dilate(cleaned, grown, cv::Mat());
+    const cv::Mat restored = grown & silhouette_mask;
+    const std::optional<SilhouetteFoot> foot = silhouette_foot_pixel(restored);
+    if (foot && foot_pixel_is_reliable(*foot, restored.size())) out.foot_px = foot->foot_px;
   }
   if (options.coverage_samples > 0) {
     // Even stride over the foreground in row-major order: deterministic, and the points spread

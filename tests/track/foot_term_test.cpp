@@ -145,12 +145,43 @@ TEST(FootTerm, ABodyMovedAwayAlongTheViewIsOffByTheDistanceMoved) {
   EXPECT_NEAR(footed.energy(moved, footless), plain.energy(moved, footless), 1e-12);
 }
 
+// No bias from the observation: the tracker's own body rendered exactly at its own state, seen
+// side-on from 1.0 m high at 5 m through 320 × 240 pixels (one foot-row pixel ≈ (5000² + 1000²) /
+// (300 · 1000) ≈ 87 mm of floor), every second frame of 18_01's first 60. The quantisation of
+// the foot row averages out (the outline's bottom is uniform within the last row), so the mean
+// Δ must stay within a quarter pixel (22 mm) of 0. A foot pixel read off the 5 × 5 median alone
+// was half a pixel (43 mm) short: the median wears the lowest rows off a small foot.
+TEST(FootTerm, FootPixelIsUnbiasedOnSmallFeet) {
+  DUET_REQUIRE_DATA("cmu/18_01.bvh");
+  test::CmuWalk walk = test::cmu_walk_and_model();
+  EvaluationView side;
+  side.azimuth_deg = 90.0;
+  side.distance_mm = 5000.0;
+  side.height_mm = 1000.0;
+  const Camera camera = evaluation_camera(walk.clip, side);
+  const BodyTracker tracker(camera, walk.model, BodyTrackerOptions{});
+  const BodyRenderer renderer(camera);
+  double total = 0.0;
+  int frames = 0;
+  for (Eigen::Index f = 0; f < 60; f += 2) {
+    const BodyState s = tracker.state_from_pose(walk.clip.positions_mm.row(f).transpose());
+    const RenderedBody rendered = renderer.shade(
+        body_cones(tracker.world_vertices(s), tracker.options().body_size), ShadingOptions{});
+    const std::optional<double> offset =
+        tracker.foot_offset_mm(s, make_observation(rendered.colour, rendered.mask));
+    ASSERT_TRUE(offset.has_value()) << "frame " << f;
+    total += *offset;
+    ++frames;
+  }
+  EXPECT_LT(std::abs(total / frames), 22.0) << "mean offset " << total / frames << " mm";
+}
+
 // A body 1.95 m tall (the model's stands about 1.7 m) walking across a near-horizontal side view
 // (the camera 1.0 m high, 5 m away), tracked with the default options: the size is in the state
 // and, from one camera, a larger body farther away and a smaller one nearer draw nearly the same
 // outline; only where the feet meet the floor tells them apart. The pelvis's depth error (camera
 // z), averaged over the frames and 4 seeds, must drop with the foot term on by a fifth at least
-// (measured: 214 mm without, 120 mm with the default weight).
+// (measured: 214 mm without, 119 mm with the default weight).
 TEST(FootTerm, LowersTheDepthErrorOnASideViewOfATallerBody) {
   DUET_REQUIRE_DATA("cmu/18_01.bvh");
   test::CmuWalk walk = test::cmu_walk_and_model();

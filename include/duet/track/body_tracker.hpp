@@ -23,9 +23,9 @@ namespace duet {
 /// smoothed gradient-magnitude map, `silhouette` a smoothed foreground mask.
 /// `foreground_points`: pixel centres spread evenly (row-major stride) over the foreground of
 /// the unsmoothed mask, for the coverage term (the share of the person the model explains).
-/// `foot_px`: the silhouette's foot pixel (silhouette_foot_pixel of the mask after a 5 × 5
-/// median: the median column of the person's lowest rows, their bottom edge) where it can be
-/// trusted (foot_pixel_is_reliable), for the foot term; nullopt leaves the term out that frame.
+/// `foot_px`: the person's foot pixel (silhouette_foot_pixel of the mask's pixels within 1 px of
+/// its 5 × 5 median: no isolated flips) where it can be trusted (foot_pixel_is_reliable), for
+/// the foot term; nullopt leaves the term out that frame.
 struct TrackingObservation {
   cv::Mat edges;
   cv::Mat silhouette;
