@@ -181,7 +181,7 @@ TEST(FootTerm, FootPixelIsUnbiasedOnSmallFeet) {
 // and, from one camera, a larger body farther away and a smaller one nearer draw nearly the same
 // outline; only where the feet meet the floor tells them apart. The pelvis's depth error (camera
 // z), averaged over the frames and 4 seeds, must drop with the foot term on by a fifth at least
-// (measured: 214 mm without, 119 mm with the default weight).
+// (measured: 214 mm without, 126 mm with the default weight).
 TEST(FootTerm, LowersTheDepthErrorOnASideViewOfATallerBody) {
   DUET_REQUIRE_DATA("cmu/18_01.bvh");
   test::CmuWalk walk = test::cmu_walk_and_model();

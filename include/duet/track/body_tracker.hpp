@@ -103,10 +103,10 @@ struct BodyTrackerOptions {
   /// lowest is ambiguous while both are down (the silhouette's pixel lies between them), and
   /// the outline fixes that axis anyway. ρ is Huber's (u² for |u| ≤ 1, 2|u| − 1 beyond),
   /// held at its value at foot_cap_mm beyond it: an occluded foot or a shadow costs a bounded
-  /// amount. 0 switches the term off. 0.05 was chosen over 0, 0.01, 0.03, 0.05, 0.1, 0.2, 0.3 by
-  /// the mean error of the mismatched-body benchmark's rows on CMU trials neither in the
-  /// prior's training set nor in the held-out table (20_04, 21_04; 60 frames, 2 seeds; README).
-  double foot_weight = 0.05;
+  /// amount. 0 switches the term off. 0.2 was chosen over 0, 0.05, 0.1, 0.2, 0.3 by the mean
+  /// error of the mismatched-body benchmark's rows on CMU trials neither in the prior's
+  /// training set nor in the held-out table (20_04, 21_04; 60 frames, 4 seeds; README).
+  double foot_weight = 0.2;
   double foot_scale_mm = 100.0;   ///< Huber's δ
   double foot_cap_mm = 500.0;     ///< |Δ| beyond this costs as much as this
   double sigma_ground_mm = 60.0;  ///< diffusion at the first layer
