@@ -45,8 +45,8 @@ void add_tracker_flags(CLI::App* command, TrackerFlags& flags) {
   command->add_option(
       "--foot-weight", t.foot_weight,
       fmt::format("weight of keeping the body's lowest image point on the silhouette's foot "
-                  "point in depth, on the floor; 0 = off (default {})",
-                  t.foot_weight));
+                  "point in depth, on the floor; 0 = off (default {}; {} suits clean silhouettes)",
+                  t.foot_weight, BodyTrackerOptions::kCleanSilhouetteFootWeight));
   command->add_option(
       "--scale-sigma", t.sigma_scale,
       fmt::format("diffusion of the person's size (x the model's) per frame, 0 = hold the start's "

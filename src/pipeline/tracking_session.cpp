@@ -162,8 +162,10 @@ std::vector<SessionFrame> TrackingSession::push(const cv::Mat& frame) {
   f.mask = region_.area() > 0 ? keep_region(silhouette, region_) : silhouette;
   f.silhouette_ms += ms_since(start);
   start = Clock::now();
+  ObservationOptions observation_options = options_.observation;
+  observation_options.region = f.region;  // a foot cut off by the region is not the foot
   TrackingObservation observation =
-      make_observation(options_.edges_from_frame ? frame : cv::Mat(), f.mask, options_.observation);
+      make_observation(options_.edges_from_frame ? frame : cv::Mat(), f.mask, observation_options);
   f.observation_ms = ms_since(start);
   if (!started_ && options_.start) start_given(observation);
   if (started_) {

@@ -91,8 +91,14 @@ std::optional<SilhouetteFoot> silhouette_foot_pixel(const cv::Mat& mask) {
 }
 
 bool foot_pixel_is_reliable(const SilhouetteFoot& foot, cv::Size image) {
-  const bool clear_of_borders = foot.box.x > 0 && foot.box.x + foot.box.width < image.width &&
-                                foot.box.y + foot.box.height < image.height;
+  return foot_pixel_is_reliable(foot, image, cv::Rect());
+}
+
+bool foot_pixel_is_reliable(const SilhouetteFoot& foot, cv::Size image, const cv::Rect& region) {
+  const cv::Rect whole(0, 0, image.width, image.height);
+  const cv::Rect r = region.area() > 0 ? (region & whole) : whole;
+  const bool clear_of_borders = foot.box.x > r.x && foot.box.x + foot.box.width < r.x + r.width &&
+                                foot.box.y + foot.box.height < r.y + r.height;
   return clear_of_borders && 10 * foot.other_area_px < foot.area_px;
 }
 

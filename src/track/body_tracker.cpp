@@ -174,7 +174,8 @@ TrackingObservation make_observation(const cv::Mat& frame, const cv::Mat& silhou
     cv::dilate(cleaned, grown, cv::Mat());
     const cv::Mat restored = grown & silhouette_mask;
     const std::optional<SilhouetteFoot> foot = silhouette_foot_pixel(restored);
-    if (foot && foot_pixel_is_reliable(*foot, restored.size())) out.foot_px = foot->foot_px;
+    if (foot && foot_pixel_is_reliable(*foot, restored.size(), options.region))
+      out.foot_px = foot->foot_px;
   }
   if (options.coverage_samples > 0) {
     // Even stride over the foreground in row-major order: deterministic, and the points spread

@@ -75,6 +75,18 @@ TEST(FootTerm, ObservationKeepsOnlyAReliableFootPixel) {
   ObservationOptions off;
   off.locate_foot = false;
   EXPECT_FALSE(make_observation(cv::Mat(), mask, off).foot_px.has_value());
+
+  // Cut to a region whose bottom edge is the person's lowest row (180, exclusive): the person
+  // may go on below it, so the foot is not trusted; a region reaching lower trusts it.
+  ObservationOptions cut_at_feet;
+  cut_at_feet.region = cv::Rect(100, 40, 120, 140);  // rows 40..179
+  EXPECT_FALSE(make_observation(cv::Mat(), mask, cut_at_feet).foot_px.has_value());
+  ObservationOptions below_feet;
+  below_feet.region = cv::Rect(100, 40, 120, 160);  // rows 40..199
+  EXPECT_TRUE(make_observation(cv::Mat(), mask, below_feet).foot_px.has_value());
+  ObservationOptions cut_at_side;
+  cut_at_side.region = cv::Rect(150, 40, 100, 160);  // the person's left column is its edge
+  EXPECT_FALSE(make_observation(cv::Mat(), mask, cut_at_side).foot_px.has_value());
 }
 
 // The tracker's own body rendered exactly (ray cast) at state s, 640 × 480, f = 600 px, the
@@ -212,10 +224,8 @@ TEST(FootTerm, LowersTheDepthErrorOnASideViewOfATallerBody) {
     }
     return total / static_cast<double>(frames);
   };
-  const double default_weight = BodyTrackerOptions{}.foot_weight;
-  ASSERT_GT(default_weight, 0.0) << "the foot term is off by default";
   const double without = depth_error(0.0);
-  const double with = depth_error(default_weight);
+  const double with = depth_error(BodyTrackerOptions::kCleanSilhouetteFootWeight);
   RecordProperty("depth_error_mm", fmt::format("{:.0f} without, {:.0f} with", without, with));
   EXPECT_LT(with, 0.8 * without) << "pelvis depth error " << without << " mm without the term, "
                                  << with << " mm with it";

@@ -44,6 +44,10 @@ std::optional<SilhouetteFoot> silhouette_foot_pixel(const cv::Mat& mask);
 /// (two people, or a large false foreground region, leave it unclear whose feet these are).
 /// An occluded foot is not seen in a mask; the tracker's foot term is robust for that reason.
 bool foot_pixel_is_reliable(const SilhouetteFoot& foot, cv::Size image);
+/// The same where the silhouette was cut to `region` (px; empty: the whole image): a blob that
+/// touches the region's left, right or bottom edge may go on beyond it, so its lowest pixel is
+/// not the foot's.
+bool foot_pixel_is_reliable(const SilhouetteFoot& foot, cv::Size image, const cv::Rect& region);
 
 /// The foot of the person in `mask` (CV_8U: non-zero is person; CV_32F: > 0.5 is person). nullopt
 /// when the mask is empty or the foot pixel's ray misses the floor (above the horizon).

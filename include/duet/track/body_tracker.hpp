@@ -38,6 +38,9 @@ struct ObservationOptions {
   double silhouette_blur_sigma_px = 2.0;
   int coverage_samples = 160;  ///< at most this many foreground_points (0: no coverage term)
   bool locate_foot = true;     ///< false: foot_px stays empty (no foot term)
+  /// The rectangle the silhouette was cut to (px; empty: none): a foot at its edge is not
+  /// trusted (foot_pixel_is_reliable).
+  cv::Rect region;
 };
 
 /// Builds the observation from a colour or grey frame (may be empty: the edges then come from
@@ -103,10 +106,14 @@ struct BodyTrackerOptions {
   /// lowest is ambiguous while both are down (the silhouette's pixel lies between them), and
   /// the outline fixes that axis anyway. ρ is Huber's (u² for |u| ≤ 1, 2|u| − 1 beyond),
   /// held at its value at foot_cap_mm beyond it: an occluded foot or a shadow costs a bounded
-  /// amount. 0 switches the term off. 0.2 was chosen over 0, 0.05, 0.1, 0.2, 0.3 by the mean
-  /// error of the mismatched-body benchmark's rows on CMU trials neither in the prior's
-  /// training set nor in the held-out table (20_04, 21_04; 60 frames, 4 seeds; README).
-  double foot_weight = 0.2;
+  /// amount. 0 (the default) switches the term off. On clean silhouettes
+  /// kCleanSilhouetteFootWeight was best among 0, 0.05, 0.1, 0.2, 0.3 by the mean error of the
+  /// mismatched-body benchmark's rows on CMU trials neither in the prior's training set nor in
+  /// the held-out table (20_04, 21_04; 60 frames, 4 seeds; README). On real footage
+  /// (background-subtracted vtest.avi, the persons of gt-dev.txt) every weight tried made the
+  /// track worse (the first 40 frames 0.40 → 0.59–0.63 m), so it is off unless asked for.
+  static constexpr double kCleanSilhouetteFootWeight = 0.2;
+  double foot_weight = 0.0;
   double foot_scale_mm = 100.0;   ///< Huber's δ
   double foot_cap_mm = 500.0;     ///< |Δ| beyond this costs as much as this
   double sigma_ground_mm = 60.0;  ///< diffusion at the first layer
