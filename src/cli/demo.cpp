@@ -367,6 +367,81 @@ nlohmann::json split_json(const ErrorSplit& split) {
           {"error at that lag (mm)", split.lagged_error_mm}};
 }
 
+// Each stage's time per frame of a live run (ms), for the summary and the report.
+struct LoopTimes {
+  std::vector<double> silhouette, track, respond, composite, total;
+  void add(const LiveStageTimes& t) {
+    silhouette.push_back(t.silhouette_ms);
+    track.push_back(t.track_ms);
+    respond.push_back(t.respond_ms);
+    composite.push_back(t.composite_ms);
+    total.push_back(t.total_ms());
+  }
+  double frames_per_second() const {
+    double ms = 0.0;
+    for (const double t : total) ms += t;
+    return ms > 0.0 ? 1000.0 * static_cast<double>(total.size()) / ms : 0.0;
+  }
+  nlohmann::json json() const {
+    return {{"silhouette", stage_json(silhouette)},
+            {"track", stage_json(track)},
+            {"respond", stage_json(respond)},
+            {"composite", stage_json(composite)},
+            {"total", stage_json(total)}};
+  }
+  ErrorChart chart() const {
+    return {"Live loop time per frame",
+            "frame",
+            "ms",
+            {},
+            {{"silhouette", silhouette},
+             {"track", track},
+             {"respond", respond},
+             {"composite", composite},
+             {"total", total}}};
+  }
+};
+
+// The composite at 20, 50 and 80 % of the run as PNG stills, captioned with the footage's frame
+// number (`first`: the number of done[0]).
+std::vector<Still> write_stills(const fs::path& out, const std::vector<LiveFrame>& done,
+                                long first) {
+  fs::create_directories(out / "stills");
+  std::vector<Still> stills;
+  for (const double share : {0.2, 0.5, 0.8}) {
+    const auto f = static_cast<std::size_t>(share * static_cast<double>(done.size() - 1));
+    const fs::path still = out / "stills" / fmt::format("composite_{:03}.png", f);
+    if (!cv::imwrite(still.string(), done[f].composite))
+      throw IoError(fmt::format("demo: cannot write {}", still.string()));
+    stills.push_back(
+        {still.string(), fmt::format("composite, frame {}", first + static_cast<long>(f))});
+  }
+  return stills;
+}
+
+// The largest finite value (NaN: frames without truth); 0 when there is none.
+double finite_max(const Eigen::VectorXd& v) {
+  double m = 0.0;
+  for (const double x : v)
+    if (std::isfinite(x)) m = std::max(m, x);
+  return m;
+}
+
+// Writes summary.json. With --json prints it and returns true; else lists the files written.
+bool write_summary(const fs::path& out, const nlohmann::json& summary, bool json,
+                   const std::string& scene) {
+  write_file_atomically(out / "summary.json",
+                        [&](std::ostream& s) { s << summary.dump(2) << '\n'; });
+  if (json) {
+    print_json(summary);
+    return true;
+  }
+  fmt::print("duet demo ({} scene) wrote, in {}:\n", scene, out.string());
+  for (const auto& [key, value] : summary["files"].items())
+    fmt::print("  {:<16} {}\n", key, value.get<std::string>());
+  return false;
+}
+
 // The street scene: a real pedestrian of vtest.avi, tracked live from their first annotated box
 // (PETS 2009 ground truth), and a companion answering them — trained on the CMU synchronized
 // walk 20_04/21_04 — walking beside them, composited with occlusion. There is no truth for the
@@ -481,7 +556,7 @@ void run_street(const DemoArgs& args) {
   b_live.point_names = companion.parts().point_names_b;
   b_live.fps = fps;
   b_live.positions_mm.resize(n, static_cast<Eigen::Index>(3 * b_live.point_names.size()));
-  std::vector<double> silhouette_ms, track_ms, respond_ms, composite_ms, total_ms;
+  LoopTimes times;
   const auto pelvis = static_cast<Eigen::Index>(BodyVertex::Pelvis);
   long off = 0;
   for (Eigen::Index f = 0; f < n; ++f) {
@@ -496,11 +571,7 @@ void run_street(const DemoArgs& args) {
                                  duet_from_tsai_world(), 1000.0);
       if (ground_m(f) > 1.5) ++off;
     }
-    silhouette_ms.push_back(d.times.silhouette_ms);
-    track_ms.push_back(d.times.track_ms);
-    respond_ms.push_back(d.times.respond_ms);
-    composite_ms.push_back(d.times.composite_ms);
-    total_ms.push_back(d.times.total_ms());
+    times.add(d.times);
   }
 
   // 4. Files.
@@ -509,15 +580,7 @@ void run_street(const DemoArgs& args) {
       open_video(out / "composite.mp4", fps, cv::Size(camera.width, camera.height));
   for (const auto& d : done) composite->write(d.composite);
   composite->commit();
-  fs::create_directories(out / "stills");
-  std::vector<Still> stills;
-  for (const double share : {0.2, 0.5, 0.8}) {
-    const auto f = static_cast<std::size_t>(share * static_cast<double>(done.size() - 1));
-    const fs::path still = out / "stills" / fmt::format("composite_{:03}.png", f);
-    cv::imwrite(still.string(), done[f].composite);
-    stills.push_back(
-        {still.string(), fmt::format("composite, frame {}", first_frame + static_cast<long>(f))});
-  }
+  const std::vector<Still> stills = write_stills(out, done, first_frame);
   write_pose_csv(out / "a_tracked.csv", a_tracked);
   write_pose_csv(out / "b_generated.csv", b_live);
   ViewerScene scene;
@@ -535,40 +598,32 @@ void run_street(const DemoArgs& args) {
   // 5. The report.
   step(5, "writing the report");
   const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
-  double loop_ms = 0.0;
-  for (double t : total_ms) loop_ms += t;
-  const double live_fps = loop_ms > 0.0 ? 1000.0 * static_cast<double>(n) / loop_ms : 0.0;
-  nlohmann::json metrics = {
-      {"headline",
-       {{"scene", "street"},
-        {"person", args.person},
-        {"frames", n},
-        {"first frame", first_frame},
-        {"ground error mean (m)", finite_mean(ground_m)},
-        {"ground error median (m)", finite_median(ground_m)},
-        {"ground error max (m)", ground_m.hasNaN() ? 0.0 : ground_m.maxCoeff()},
-        {"frames more than 1.5 m off", off},
-        {"companion error", "no truth exists for the companion"},
-        {"live loop frames/s", live_fps}}},
-      {"live loop per stage (ms)",
-       {{"silhouette", stage_json(silhouette_ms)},
-        {"track", stage_json(track_ms)},
-        {"respond", stage_json(respond_ms)},
-        {"composite", stage_json(composite_ms)},
-        {"total", stage_json(total_ms)}}},
-      {"configuration",
-       {{"scene", "street"},
-        {"quick", args.quick},
-        {"seed", args.seed},
-        {"threads", args.threads},
-        {"footage fps", fps},
-        {"companion trained on", "CMU 20_04 / 21_04 (synchronized walk)"},
-        {"companion", companion_choice.chosen},
-        {"tracking states", config.track_states},
-        {"annealing layers", config.layers},
-        {"particles", config.particles},
-        {"composite codec", composite->codec_name()},
-        {"wall time (s)", wall_s}}}};
+  const double live_fps = times.frames_per_second();
+  nlohmann::json metrics = {{"headline",
+                             {{"scene", "street"},
+                              {"person", args.person},
+                              {"frames", n},
+                              {"first frame", first_frame},
+                              {"ground error mean (m)", finite_mean(ground_m)},
+                              {"ground error median (m)", finite_median(ground_m)},
+                              {"ground error max (m)", finite_max(ground_m)},
+                              {"frames more than 1.5 m off", off},
+                              {"companion error", "no truth exists for the companion"},
+                              {"live loop frames/s", live_fps}}},
+                            {"live loop per stage (ms)", times.json()},
+                            {"configuration",
+                             {{"scene", "street"},
+                              {"quick", args.quick},
+                              {"seed", args.seed},
+                              {"threads", args.threads},
+                              {"footage fps", fps},
+                              {"companion trained on", "CMU 20_04 / 21_04 (synchronized walk)"},
+                              {"companion", companion_choice.chosen},
+                              {"tracking states", config.track_states},
+                              {"annealing layers", config.layers},
+                              {"particles", config.particles},
+                              {"composite codec", composite->codec_name()},
+                              {"wall time (s)", wall_s}}}};
   ReportContent content;
   content.title = "duet demo: the street";
   content.subtitle = fmt::format(
@@ -582,15 +637,7 @@ void run_street(const DemoArgs& args) {
                                   "ground error (m)",
                                   {},
                                   {{"pelvis on the ground", to_vector(ground_m)}}});
-  content.error_charts.push_back({"Live loop time per frame",
-                                  "frame",
-                                  "ms",
-                                  {},
-                                  {{"silhouette", silhouette_ms},
-                                   {"track", track_ms},
-                                   {"respond", respond_ms},
-                                   {"composite", composite_ms},
-                                   {"total", total_ms}}});
+  content.error_charts.push_back(times.chart());
   content.stills = stills;
   content.viewer_href = "viewer.html";
   write_report((out / "report.html").string(), content);
@@ -602,15 +649,7 @@ void run_street(const DemoArgs& args) {
                       {"b_csv", (out / "b_generated.csv").string()},
                       {"track_model", (out / "track_model.duet").string()},
                       {"companion_model", (out / "companion_model.duet").string()}};
-  write_file_atomically(out / "summary.json",
-                        [&](std::ostream& s) { s << summary.dump(2) << '\n'; });
-  if (args.json) {
-    print_json(summary);
-    return;
-  }
-  fmt::print("duet demo (street scene) wrote, in {}:\n", out.string());
-  for (const auto& [key, value] : summary["files"].items())
-    fmt::print("  {:<16} {}\n", key, value.get<std::string>());
+  if (write_summary(out, summary, args.json, "street")) return;
   fmt::print(
       "person {} tracked over {} frames from frame {}: ground error {:.2f} m mean ({:.2f} median), "
       "{} frames more than 1.5 m off; the companion has no truth; live loop {:.1f} frames/s; "
@@ -706,14 +745,7 @@ void run(const DemoArgs& args) {
   for (auto& f : loop.finish()) done.push_back(std::move(f));
   progress.finish();
   if (done.empty()) throw IoError(fmt::format("demo: {} holds no frames", footage.string()));
-  fs::create_directories(out / "stills");
-  std::vector<Still> stills;
-  for (const double share : {0.2, 0.5, 0.8}) {
-    const auto f = static_cast<std::size_t>(share * static_cast<double>(done.size() - 1));
-    const fs::path still = out / "stills" / fmt::format("composite_{:03}.png", f);
-    cv::imwrite(still.string(), done[f].composite);
-    stills.push_back({still.string(), fmt::format("composite, frame {}", f)});
-  }
+  const std::vector<Still> stills = write_stills(out, done, 0);
   for (const auto& f : done) composite->write(f.composite);
   composite->commit();
 
@@ -731,18 +763,15 @@ void run(const DemoArgs& args) {
   a_tracked_points.point_names = track_model.points;
   a_tracked_points.fps = kFps;
   a_tracked_points.positions_mm.resize(n, done.front().a_pose_mm.size());
-  std::vector<double> silhouette_ms, track_ms, respond_ms, composite_ms, total_ms, latency;
+  LoopTimes times;
+  std::vector<double> latency;
   for (Eigen::Index f = 0; f < n; ++f) {
     const LiveFrame& d = done[static_cast<std::size_t>(f)];
     a_tracked.positions_mm.row(f) =
         Eigen::Map<const Eigen::RowVectorXd>(d.a_vertices.data(), 3 * kBodyVertexCount);
     a_tracked_points.positions_mm.row(f) = d.a_pose_mm.transpose();
     b_live.positions_mm.row(f) = d.b_pose_mm.transpose();
-    silhouette_ms.push_back(d.times.silhouette_ms);
-    track_ms.push_back(d.times.track_ms);
-    respond_ms.push_back(d.times.respond_ms);
-    composite_ms.push_back(d.times.composite_ms);
-    total_ms.push_back(d.times.total_ms());
+    times.add(d.times);
     latency.push_back(static_cast<double>(d.latency_frames));
   }
   const Eigen::VectorXd tracking_error =
@@ -806,9 +835,7 @@ void run(const DemoArgs& args) {
   // 6. The report.
   step(6, "writing the report");
   const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
-  double loop_ms = 0.0;
-  for (double t : total_ms) loop_ms += t;
-  const double live_fps = loop_ms > 0.0 ? 1000.0 * static_cast<double>(n) / loop_ms : 0.0;
+  const double live_fps = times.frames_per_second();
   const std::string contact_label =
       fmt::format("A's {} to B's {}", contact.a_point, contact.b_point);
   nlohmann::json metrics = {
@@ -834,12 +861,7 @@ void run(const DemoArgs& args) {
         {"standard", split_json(standard_curve.split)},
         {"nearest neighbour", split_json(nn_curve.split)},
         {"mean pose", split_json(mean_curve.split)}}},
-      {"live loop per stage (ms, budget 33 ms a frame)",
-       {{"silhouette", stage_json(silhouette_ms)},
-        {"track", stage_json(track_ms)},
-        {"respond", stage_json(respond_ms)},
-        {"composite", stage_json(composite_ms)},
-        {"total", stage_json(total_ms)}}},
+      {"live loop per stage (ms, budget 33 ms a frame)", times.json()},
       {"configuration",
        {{"scene", plan.scene},
         {"quick", args.quick},
@@ -886,15 +908,7 @@ void run(const DemoArgs& args) {
                                   "mean vertex error (mm)",
                                   {},
                                   {{"annealed particle filter", to_vector(tracking_error)}}});
-  content.error_charts.push_back({"Live loop time per frame",
-                                  "frame",
-                                  "ms",
-                                  {},
-                                  {{"silhouette", silhouette_ms},
-                                   {"track", track_ms},
-                                   {"respond", respond_ms},
-                                   {"composite", composite_ms},
-                                   {"total", total_ms}}});
+  content.error_charts.push_back(times.chart());
   ModelPictures track_pictures = model_pictures(track_model, clips.prior);
   track_pictures.label = "tracking HMM";
   content.models.push_back(track_pictures);
@@ -914,16 +928,7 @@ void run(const DemoArgs& args) {
                       {"a_tracked", (out / "a_tracked.csv").string()},
                       {"track_model", (out / "track_model.duet").string()},
                       {"dual_model", (out / "dual_model.duet").string()}};
-  write_file_atomically(out / "summary.json",
-                        [&](std::ostream& s) { s << summary.dump(2) << '\n'; });
-
-  if (args.json) {
-    print_json(summary);
-    return;
-  }
-  fmt::print("duet demo ({} scene) wrote, in {}:\n", plan.scene, out.string());
-  for (const auto& [key, value] : summary["files"].items())
-    fmt::print("  {:<12} {}\n", key, value.get<std::string>());
+  if (write_summary(out, summary, args.json, plan.scene)) return;
   fmt::print(
       "tracking error {:.0f} mm mean ({:.0f} median) over {} frames; B's response error {:.0f} mm "
       "live windowed, {:.0f} standard, {:.0f} windowed offline (baselines: mean pose {:.0f}, "
@@ -933,10 +938,11 @@ void run(const DemoArgs& args) {
       finite_mean(tracking_error), finite_median(tracking_error), n, live_curve.mean_error_mm,
       standard_curve.mean_error_mm, windowed_curve.mean_error_mm, mean_curve.mean_error_mm,
       nn_curve.mean_error_mm, finite_mean(contact_live), finite_mean(contact_truth), live_fps,
-      loop_ms / static_cast<double>(n), stage_json(silhouette_ms)["mean_ms"].get<double>(),
-      stage_json(track_ms)["mean_ms"].get<double>(),
-      stage_json(respond_ms)["mean_ms"].get<double>(),
-      stage_json(composite_ms)["mean_ms"].get<double>(), wall_s);
+      live_fps > 0.0 ? 1000.0 / live_fps : 0.0,
+      stage_json(times.silhouette)["mean_ms"].get<double>(),
+      stage_json(times.track)["mean_ms"].get<double>(),
+      stage_json(times.respond)["mean_ms"].get<double>(),
+      stage_json(times.composite)["mean_ms"].get<double>(), wall_s);
 }
 
 void setup(CLI::App& root) {
