@@ -13,7 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/motion_file.hpp"
 #include "duet/render/body_renderer.hpp"

@@ -19,7 +19,7 @@ target_compile_definitions(duet_test_support PRIVATE
   DUET_CHROMIUM="/usr/bin/chromium")
 duet_set_warnings(duet_test_support)
 
-foreach(stage IN ITEMS io model decode vision render track segment pipeline cli)
+foreach(stage IN ITEMS core io body model decode vision render track segment pipeline cli)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*_test.cpp)
   foreach(source IN LISTS test_sources)
     get_filename_component(name ${source} NAME_WE)

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/clip_preparation.hpp"
 #include "duet/io/motion_file.hpp"
 #include "duet/vision/video_io.hpp"

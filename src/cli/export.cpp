@@ -10,6 +10,7 @@
 #include "common.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/io/text_table.hpp"
 #include "motion_export.hpp"
 #include "response_common.hpp"
 

@@ -1,6 +1,6 @@
 // Writing generated motion for other programs (SPEC §7 "exports to BVH and TRC", issue #6): a
 // pose CSV or TRC as it is, or a BVH of a given skeleton whose joint angles are fitted to the
-// generated positions by inverse kinematics (duet/io/skeleton_fit.hpp).
+// generated positions by inverse kinematics (duet/body/skeleton_fit.hpp).
 #pragma once
 
 #include <filesystem>
@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "duet/body/skeleton_fit.hpp"
 #include "duet/io/motion_clip.hpp"
 #include "duet/io/motion_file.hpp"
-#include "duet/io/skeleton_fit.hpp"
 
 namespace duet::cli {
 

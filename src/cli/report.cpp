@@ -13,6 +13,7 @@
 #include "common.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/io/text_table.hpp"
 #include "duet/model/dual_hmm.hpp"
 #include "duet/model/model_file.hpp"
 #include "duet/model/motion_model.hpp"

@@ -17,6 +17,7 @@
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/io/text_table.hpp"
 #include "motion_export.hpp"
 #include "response_common.hpp"
 #include "train.hpp"

@@ -15,8 +15,8 @@
 
 #include "command.hpp"
 #include "common.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/atomic_file.hpp"
-#include "duet/io/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/error.hpp"
 
 namespace duet::cli {

@@ -8,7 +8,7 @@
 
 #include "command.hpp"
 #include "common.hpp"
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/motion_file.hpp"
 #include "duet/model/eigenspace.hpp"

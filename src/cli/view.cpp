@@ -7,7 +7,7 @@
 
 #include "command.hpp"
 #include "common.hpp"
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 #include "viewer_page.hpp"

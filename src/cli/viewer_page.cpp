@@ -10,10 +10,11 @@
 #include <nlohmann/json.hpp>
 #include <string_view>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/io/text_table.hpp"
 #include "web_assets.hpp"
 
 namespace duet::cli {

@@ -9,9 +9,9 @@
 #include <mutex>
 #include <optional>
 
+#include "duet/core/parallel.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
-#include "duet/io/parallel.hpp"
 
 namespace duet {
 

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -16,6 +15,7 @@
 
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/io/text_table.hpp"
 
 namespace duet {
 namespace {
@@ -71,19 +71,13 @@ class LineReader {
   throw ParseError(source, FileLocation{line, std::nullopt}, expected, lenient_could_read);
 }
 
-/// A number as ASF/AMC write it (plain, exponent, leading '+'); `allow_inf` for ASF limits.
+/// A number in the text readers' grammar; `allow_inf` for ASF limits, which may be "inf".
 std::optional<double> to_number(std::string_view token, bool allow_inf = false) {
-  if (!token.empty() && token[0] == '+') token.remove_prefix(1);
   if (allow_inf) {
-    if (token == "inf") return std::numeric_limits<double>::infinity();
+    if (token == "inf" || token == "+inf") return std::numeric_limits<double>::infinity();
     if (token == "-inf") return -std::numeric_limits<double>::infinity();
   }
-  double value = 0.0;
-  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
-  if (ec != std::errc() || end != token.data() + token.size() || !std::isfinite(value)) {
-    return std::nullopt;
-  }
-  return value;
+  return text_table::finite_number(token);
 }
 
 double number_at(const std::vector<std::string_view>& tokens, std::size_t i,
@@ -618,10 +612,10 @@ SkeletalMotion parse_amc(std::string_view text, const std::string& source_name,
     }
     if (t.size() == 1 &&
         std::all_of(t[0].begin(), t[0].end(), [](char c) { return c >= '0' && c <= '9'; })) {
-      std::int64_t number = 0;
-      const auto [end, ec] = std::from_chars(t[0].data(), t[0].data() + t[0].size(), number);
-      if (ec != std::errc() || end != t[0].data() + t[0].size())
+      const std::optional<std::int64_t> parsed = text_table::parse_integer(t[0]);
+      if (!parsed)
         fail(source_name, line, fmt::format("expected a frame number, found '{}'", t[0]));
+      const std::int64_t number = *parsed;
       if (frames > 0 && number != last_frame_number + 1) {
         fail(source_name, line,
              fmt::format("expected frame number {}, found {}", last_frame_number + 1, number));

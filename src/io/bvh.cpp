@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -18,6 +17,7 @@
 
 #include "duet/io/atomic_file.hpp"
 #include "duet/io/error.hpp"
+#include "duet/io/text_table.hpp"
 
 namespace duet {
 namespace {
@@ -91,41 +91,8 @@ class Lexer {
   std::int64_t line_ = 1;
 };
 
-enum class NumberStatus { kOk, kNotANumber, kNotFinite };
-
-NumberStatus parse_double(std::string_view token, double& value) {
-  // from_chars takes no leading '+', which some exporters write.
-  if (!token.empty() && token.front() == '+') {
-    token.remove_prefix(1);
-    if (!token.empty() && (token.front() == '+' || token.front() == '-')) {
-      return NumberStatus::kNotANumber;
-    }
-  }
-  if (token.empty()) return NumberStatus::kNotANumber;
-  const char* end = token.data() + token.size();
-  const auto result = std::from_chars(token.data(), end, value);
-  if (result.ptr != end) return NumberStatus::kNotANumber;
-  if (result.ec == std::errc::result_out_of_range) {
-    // from_chars leaves value unset; strtod tells underflow (harmless, → 0) from overflow.
-    const std::string copy(token);
-    value = std::strtod(copy.c_str(), nullptr);
-    if (std::abs(value) < 1.0) {
-      value = 0.0;
-      return NumberStatus::kOk;
-    }
-    return NumberStatus::kNotFinite;
-  }
-  if (result.ec != std::errc()) return NumberStatus::kNotANumber;
-  return std::isfinite(value) ? NumberStatus::kOk : NumberStatus::kNotFinite;
-}
-
-std::optional<std::int64_t> parse_integer(std::string_view token) {
-  std::int64_t value = 0;
-  const char* end = token.data() + token.size();
-  const auto result = std::from_chars(token.data(), end, value);
-  if (result.ec != std::errc() || result.ptr != end) return std::nullopt;
-  return value;
-}
+using text_table::NumberStatus;
+using text_table::parse_integer;
 
 std::optional<Channel> parse_channel(std::string_view token) {
   static constexpr std::array<std::pair<std::string_view, Channel>, 6> kNames{{
@@ -209,7 +176,7 @@ class BvhParser {
   double number(std::string_view what) {
     const Token token = next(what);
     double value = 0.0;
-    switch (parse_double(token.text, value)) {
+    switch (text_table::parse_number(token.text, value)) {
       case NumberStatus::kOk:
         return value;
       case NumberStatus::kNotANumber:
@@ -372,7 +339,7 @@ class BvhParser {
     expect_label({"Frame", "Time:"}, "'Frame Time:'");
     const Token time_token = next("the frame time");
     double frame_time = 0.0;
-    const NumberStatus status = parse_double(time_token.text, frame_time);
+    const NumberStatus status = text_table::parse_number(time_token.text, frame_time);
     if (status != NumberStatus::kOk || !(frame_time > 0.0) || !std::isfinite(1.0 / frame_time)) {
       fail(time_token.line, fmt::format("expected a positive frame time in seconds, got {}",
                                         quoted(time_token.text)));
@@ -502,7 +469,7 @@ class BvhParser {
 
   double frame_value(std::string_view token, std::int64_t line) const {
     double value = 0.0;
-    switch (parse_double(token, value)) {
+    switch (text_table::parse_number(token, value)) {
       case NumberStatus::kOk:
         return value;
       case NumberStatus::kNotANumber:

@@ -10,6 +10,7 @@
 
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/io/text_table.hpp"
 
 namespace duet {
 
@@ -25,12 +26,6 @@ bool parse_whole(std::string_view field, double min_value, long& value) {
     return false;
   value = static_cast<long>(v);
   return true;
-}
-
-std::string_view trimmed(std::string_view s) {
-  const auto a = s.find_first_not_of(" \t");
-  if (a == std::string_view::npos) return {};
-  return s.substr(a, s.find_last_not_of(" \t") - a + 1);
 }
 
 }  // namespace
@@ -54,7 +49,7 @@ MotTruth parse_mot_truth(std::string_view text, const std::string& source_name) 
   MotTruth out;
   std::map<std::pair<long, long>, std::int64_t> seen;  // (frame, id) → line
   for (const text_table::Line& line : text_table::split_lines(text)) {
-    if (trimmed(line.text).empty()) continue;
+    if (text_table::trim(line.text).empty()) continue;
     const auto fail = [&](const std::string& expected) {
       throw ParseError(source_name, FileLocation::at_line(line.number), expected);
     };
@@ -101,8 +96,8 @@ MotTruth parse_mot_truth(std::string_view text, const std::string& source_name) 
 MotSequenceInfo parse_mot_sequence_info(std::string_view text, const std::string& source_name) {
   MotSequenceInfo out;
   for (const text_table::Line& line : text_table::split_lines(text)) {
-    std::string_view s = trimmed(line.text);
-    if (s.starts_with("\xEF\xBB\xBF")) s = trimmed(s.substr(3));  // a byte-order mark
+    std::string_view s = text_table::trim(line.text);
+    if (s.starts_with("\xEF\xBB\xBF")) s = text_table::trim(s.substr(3));  // a byte-order mark
     if (s.empty() || s.front() == ';' || s.front() == '#') continue;
     const auto fail = [&](const std::string& expected) {
       throw ParseError(source_name, FileLocation::at_line(line.number), expected);
@@ -112,10 +107,10 @@ MotSequenceInfo parse_mot_sequence_info(std::string_view text, const std::string
       continue;
     }
     const std::size_t eq = s.find('=');
-    if (eq == std::string_view::npos || trimmed(s.substr(0, eq)).empty())
+    if (eq == std::string_view::npos || text_table::trim(s.substr(0, eq)).empty())
       fail(fmt::format("expected key=value, got '{}'", s));
-    const std::string_view key = trimmed(s.substr(0, eq));
-    const std::string_view value = trimmed(s.substr(eq + 1));
+    const std::string_view key = text_table::trim(s.substr(0, eq));
+    const std::string_view value = text_table::trim(s.substr(eq + 1));
     if (key == "frameRate") {
       double fps = 0.0;
       if (!text_table::parse_double(value, fps) || !(fps > 0.0))

@@ -10,6 +10,7 @@
 
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/io/text_table.hpp"
 
 namespace duet {
 namespace {

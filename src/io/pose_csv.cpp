@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -11,93 +10,9 @@
 
 #include "duet/io/atomic_file.hpp"
 #include "duet/io/error.hpp"
+#include "duet/io/text_table.hpp"
 
 namespace duet {
-namespace text_table {
-
-std::vector<Line> split_lines(std::string_view text) {
-  std::vector<Line> lines;
-  std::int64_t number = 1;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find_first_of("\r\n", start);
-    if (end == std::string_view::npos) {
-      lines.push_back({number, text.substr(start)});
-      break;
-    }
-    lines.push_back({number++, text.substr(start, end - start)});
-    start = end + 1;
-    if (text[end] == '\r' && start < text.size() && text[start] == '\n') ++start;
-  }
-  return lines;
-}
-
-namespace {
-bool is_blank(char c) { return c == ' ' || c == '\t'; }
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
-  return s;
-}
-}  // namespace
-
-std::vector<std::string_view> split_fields(std::string_view line, char separator) {
-  std::vector<std::string_view> fields;
-  if (separator == ' ') {
-    std::size_t i = 0;
-    while (i < line.size()) {
-      while (i < line.size() && is_blank(line[i])) ++i;
-      if (i == line.size()) break;
-      std::size_t j = i;
-      while (j < line.size() && !is_blank(line[j])) ++j;
-      fields.push_back(line.substr(i, j - i));
-      i = j;
-    }
-    return fields;
-  }
-  std::size_t start = 0;
-  while (true) {
-    std::size_t end = line.find(separator, start);
-    if (end == std::string_view::npos) {
-      fields.push_back(line.substr(start));
-      return fields;
-    }
-    fields.push_back(line.substr(start, end - start));
-    start = end + 1;
-  }
-}
-
-bool parse_double(std::string_view field, double& value) {
-  field = trim(field);
-  if (field.empty()) return false;
-  // from_chars rejects a leading '+', which spreadsheets and C printf may write.
-  if (field.front() == '+') field.remove_prefix(1);
-  const char* first = field.data();
-  const char* last = field.data() + field.size();
-  auto [ptr, ec] = std::from_chars(first, last, value);
-  if (ec != std::errc() || ptr != last) return false;
-  return std::isfinite(value);
-}
-
-bool is_missing(std::string_view field) {
-  field = trim(field);
-  if (field.empty()) return true;
-  if (field.front() == '-' || field.front() == '+') field.remove_prefix(1);
-  if (field.size() != 3) return false;
-  auto lower = [](char c) { return static_cast<char>(c | 0x20); };
-  return lower(field[0]) == 'n' && lower(field[1]) == 'a' && lower(field[2]) == 'n';
-}
-
-std::string read_file(const std::filesystem::path& path) {
-  std::ifstream stream(path, std::ios::binary);
-  if (!stream) throw IoError(fmt::format("{}: cannot open for reading", path.string()));
-  std::ostringstream contents;
-  contents << stream.rdbuf();
-  if (stream.bad()) throw IoError(fmt::format("{}: read failed", path.string()));
-  return std::move(contents).str();
-}
-
-}  // namespace text_table
 
 namespace {
 

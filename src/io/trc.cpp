@@ -4,7 +4,6 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -15,6 +14,7 @@
 #include "duet/io/atomic_file.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/io/text_table.hpp"
 
 namespace duet {
 namespace {
@@ -64,13 +64,7 @@ Fields split(std::string_view line, char delimiter) {
   return out;
 }
 
-std::optional<double> to_number(std::string_view s) {
-  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
-  double v = 0.0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
-  return v;
-}
+std::optional<double> to_number(std::string_view s) { return text_table::finite_number(s); }
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(),

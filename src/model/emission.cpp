@@ -7,8 +7,8 @@
 #include <numbers>
 #include <utility>
 
+#include "duet/core/parallel.hpp"
 #include "duet/io/error.hpp"
-#include "duet/io/parallel.hpp"
 #include "duet/model/model_file.hpp"
 #include "simd_kernels.hpp"
 

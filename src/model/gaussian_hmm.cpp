@@ -6,8 +6,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "duet/core/parallel.hpp"
 #include "duet/io/error.hpp"
-#include "duet/io/parallel.hpp"
 #include "duet/model/gaussian_mixture.hpp"
 #include "duet/model/log_space.hpp"
 #include "duet/model/model_file.hpp"

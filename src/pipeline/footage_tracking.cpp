@@ -5,7 +5,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/error.hpp"
 #include "duet/vision/background.hpp"
 #include "duet/vision/video_io.hpp"

@@ -11,9 +11,9 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
+#include "duet/core/parallel.hpp"
 #include "duet/io/error.hpp"
-#include "duet/io/parallel.hpp"
 #include "duet/render/body_renderer.hpp"
 #include "duet/vision/video_io.hpp"
 

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "duet/core/parallel.hpp"
 #include "duet/io/error.hpp"
-#include "duet/io/parallel.hpp"
 
 namespace duet {
 

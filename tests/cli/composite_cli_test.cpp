@@ -11,7 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/pose_csv.hpp"
 #include "duet/render/body_cones.hpp"
 #include "duet/render/body_renderer.hpp"

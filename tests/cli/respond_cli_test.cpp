@@ -17,6 +17,7 @@
 #include "duet/io/hhi.hpp"
 #include "duet/io/motion_file.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/io/text_table.hpp"
 #include "test_support.hpp"
 
 namespace duet {

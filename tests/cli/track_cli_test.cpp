@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/motion_file.hpp"
 #include "duet/io/pose_csv.hpp"

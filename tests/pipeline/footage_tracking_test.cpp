@@ -9,7 +9,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/error.hpp"
 #include "duet/vision/camera_rig.hpp"
 #include "rendered_walk.hpp"

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "../track/cmu_walk.hpp"
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/render/body_renderer.hpp"
 #include "duet/vision/camera_rig.hpp"
 

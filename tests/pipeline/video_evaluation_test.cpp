@@ -10,7 +10,7 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/error.hpp"
 #include "rendered_walk.hpp"
 #include "test_support.hpp"

@@ -5,7 +5,7 @@
 #include <limits>
 #include <opencv2/core.hpp>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/motion_file.hpp"
 #include "duet/render/body_renderer.hpp"

@@ -10,7 +10,7 @@
 #include <numbers>
 
 #include "cmu_walk.hpp"
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/motion_file.hpp"

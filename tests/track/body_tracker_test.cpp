@@ -11,7 +11,7 @@
 #include <limits>
 
 #include "cmu_walk.hpp"
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/motion_file.hpp"

@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/motion_file.hpp"

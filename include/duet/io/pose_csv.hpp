@@ -1,6 +1,5 @@
 // The pose CSV format that every duet command reads and writes (SPEC §2 "Pose vector",
 // issue #2): a header `frame,time_s,<point>_x,<point>_y,<point>_z,…`, one row a frame, mm.
-// Also the small text-table helpers the text readers (pose CSV, point text, hhi) share.
 #pragma once
 
 #include <Eigen/Core>
@@ -48,27 +47,5 @@ std::string format_pose_csv_header(const std::vector<std::string>& point_names);
 /// One row (with its newline): `frame,time_s,x1,y1,z1,…` from a pose of 3·P values.
 std::string format_pose_csv_row(Eigen::Index frame, double time_s,
                                 const Eigen::Ref<const Eigen::VectorXd>& pose);
-
-namespace text_table {
-
-/// One line of a text file: its 1-based number and its text without the line end.
-struct Line {
-  std::int64_t number = 0;
-  std::string_view text;
-};
-/// Splits text into lines (LF, CRLF or lone CR). A final line end does not start a new line.
-std::vector<Line> split_lines(std::string_view text);
-/// Splits a line at `separator` (',' for CSV) or, for separator == ' ', at runs of spaces and
-/// tabs (leading and trailing white space ignored).
-std::vector<std::string_view> split_fields(std::string_view line, char separator);
-/// Parses a whole field as a finite double (surrounding spaces allowed, exponents accepted).
-/// Returns false for anything else: empty, non-numeric, trailing characters, nan, inf.
-bool parse_double(std::string_view field, double& value);
-/// Whether the field spells a missing value: empty, "nan" (any case, optional sign).
-bool is_missing(std::string_view field);
-/// The contents of a file; throws IoError naming the path when it cannot be read.
-std::string read_file(const std::filesystem::path& path);
-
-}  // namespace text_table
 
 }  // namespace duet

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "duet/body/body_model.hpp"
 #include "duet/decode/response.hpp"
-#include "duet/io/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/model/dual_hmm.hpp"
 #include "duet/model/motion_model.hpp"

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/motion_clip.hpp"
 
 namespace duet {

@@ -10,7 +10,7 @@
 #include <optional>
 #include <vector>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/model/motion_model.hpp"
 #include "duet/render/body_cones.hpp"
 #include "duet/render/cone_projection.hpp"

@@ -1,4 +1,4 @@
-#include "duet/io/parallel.hpp"
+#include "duet/core/parallel.hpp"
 
 #include <algorithm>
 #include <atomic>

@@ -47,7 +47,7 @@
 //    (shoulder_3 − shoulder_4) × up gives points at the partner (cosine 0.68–1.0 at frame 10);
 //    if the frame is mirrored, the sides swap. Nothing in duet depends on it but drawing.
 //  vertices: each vertex from the point of the same name.
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 
 #include <fmt/format.h>
 
@@ -60,6 +60,7 @@
 #include "duet/io/atomic_file.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
+#include "duet/io/text_table.hpp"
 
 namespace duet {
 namespace {

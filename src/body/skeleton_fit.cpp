@@ -6,7 +6,7 @@
 // forward-kinematics pass that the residual needs anyway. A forward-difference Jacobian would need
 // channel_count + 1 passes (97 for the CMU skeleton) per iteration and loses about half the
 // digits, which shows as extra iterations near the solution.
-#include "duet/io/skeleton_fit.hpp"
+#include "duet/body/skeleton_fit.hpp"
 
 #include <fmt/format.h>
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <random>
 
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 #include "duet/io/clip_ops.hpp"
 
 namespace {

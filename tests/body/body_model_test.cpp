@@ -1,6 +1,6 @@
 // Body model: the tables, the CMU skeletons' vertices measured against human proportions,
 // weighted averages and the vertex error worked by hand, JSON round trips.
-#include "duet/io/body_model.hpp"
+#include "duet/body/body_model.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
