@@ -48,7 +48,7 @@ const Scene& scene() {
     a = duet::resample(duet::slice_frames(a, 1), 30.0);
     b = duet::resample(duet::slice_frames(b, 1), 30.0);
     duet::MotionModelOptions options;
-    options.frame = duet::PoseFrame::Body;
+    options.frame = duet::CoordinateFrame::Body;
     options.hmm.states = 8;
     options.hmm.baum_welch.max_iterations = 10;
     out.model = duet::train_motion_model({a, b}, options);

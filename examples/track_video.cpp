@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   const long frames = argc == 4 ? std::atol(argv[3]) : 10;
   try {
     duet::MotionModelOptions prior;
-    prior.frame = duet::PoseFrame::Body;  // the tracker's prior: poses without place or heading
+    prior.frame = duet::CoordinateFrame::Body;  // the tracker's prior: poses without place or heading
     prior.eigenspace.energy = 0.97;       // at 90 % one walk keeps too few components to walk
     prior.hmm.states = 8;
     duet::MotionModel model = duet::train_motion_model({read_trial(cmu / "18_01.bvh")}, prior);

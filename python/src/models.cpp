@@ -88,7 +88,7 @@ PyGaussianHmm fit_gaussian_hmm(const py::object& clips_arg, int states, const st
   if (clips.empty()) throw py::value_error("clips: no clips given");
 
   MotionModelOptions options;
-  options.frame = parse_pose_frame(frame);
+  options.frame = parse_coordinate_frame(frame);
   options.eigenspace.energy = energy;
   if (dims) options.eigenspace.dims = *dims;
   options.hmm.states = states;

@@ -371,7 +371,7 @@ names, the model's fps. return_details=True returns (clip, {"states", "training_
       .def_property_readonly(
           "dims_b", [](const PyDualModel& s) { return s.model.dims_b(); }, "B's PCA dimensions.")
       .def_property_readonly(
-          "frame", [](const PyDualModel& s) { return to_string(s.model.parts().frame); },
+          "frame", [](const PyDualModel& s) { return response_frame_name(s.model.parts().frame); },
           "\"room\" or \"relative\".")
       .def_property_readonly(
           "selection", [](const PyDualModel& s) { return parse_json(s.model.parts().selection); },
@@ -435,7 +435,8 @@ names, the model's fps. return_details=True returns (clip, {"states", "training_
           "What the fit did (empty for a loaded model).")
       .def("__repr__", [](const PyDualModel& s) {
         return fmt::format("<duet.DualModel {} states, {}+{} PCA dims, {} frame>", s.model.states(),
-                           s.model.dims_a(), s.model.dims_b(), to_string(s.model.parts().frame));
+                           s.model.dims_a(), s.model.dims_b(),
+                           response_frame_name(s.model.parts().frame));
       });
 
   m.def(

@@ -476,7 +476,7 @@ void run_street(const DemoArgs& args) {
     prior.push_back(std::move(pair.second));
   }
   MotionModelOptions track_options;
-  track_options.frame = PoseFrame::Body;
+  track_options.frame = CoordinateFrame::Body;
   track_options.eigenspace.energy = 0.97;
   track_options.hmm.states = config.track_states;
   track_options.hmm.baum_welch.seed = args.seed;
@@ -491,7 +491,7 @@ void run_street(const DemoArgs& args) {
   ResponseChoiceOptions companion_options;
   companion_options.base.hmm.baum_welch.seed = args.seed;
   companion_options.threads = args.threads;
-  companion_options.frames = {ResponseFrame::Relative};
+  companion_options.frames = {CoordinateFrame::Body};
   companion_options.heading_frames = 4;
   companion_options.states = {8};
   companion_options.synthesis = SynthesisKind::Neighbours;
@@ -673,7 +673,7 @@ void run(const DemoArgs& args) {
   step(1, "training the tracking HMM and the dual response model");
   const DemoClips clips = read_demo_clips(plan, root);
   MotionModelOptions track_options;
-  track_options.frame = PoseFrame::Body;
+  track_options.frame = CoordinateFrame::Body;
   track_options.eigenspace.energy = 0.97;
   track_options.hmm.states = config.track_states;
   track_options.hmm.baum_welch.seed = args.seed;

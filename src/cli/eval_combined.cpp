@@ -155,7 +155,7 @@ void run(const EvalCombinedArgs& a) {
   const std::vector<MotionClip> test = read_all(a.test, a.read);
 
   MotionModelOptions base;
-  base.frame = parse_pose_frame(a.frame);
+  base.frame = parse_coordinate_frame(a.frame);
   base.eigenspace.energy = a.energy;
   if (a.dims > 0) base.eigenspace.dims = a.dims;
   options.epsilon = a.epsilon;

@@ -229,8 +229,8 @@ void run(const EvalRespondArgs& a) {
   if (selection_json.is_object() && selection_json.contains("chosen"))
     fmt::print("chosen on the training pairs: {}\n", selection_json["chosen"].get<std::string>());
   fmt::print("dual HMM: {} states, {} dims, {} frame, {} training pairs; synthesis {}\n",
-             model.states(), model.dims_b(), to_string(model.parts().frame), split.train.size(),
-             to_string(base.synthesis));
+             model.states(), model.dims_b(), response_frame_name(model.parts().frame),
+             split.train.size(), to_string(base.synthesis));
   fmt::print("{:<40}", "mean error (mm)");
   for (const auto& n : all_names) fmt::print(" {:>17}", n);
   fmt::print("\n");

@@ -82,7 +82,7 @@ void run(const TrainCombinedArgs& a) {
   }
 
   MotionModelOptions base;
-  base.frame = parse_pose_frame(a.frame);
+  base.frame = parse_coordinate_frame(a.frame);
   base.eigenspace.energy = a.energy;
   if (a.dims > 0) base.eigenspace.dims = a.dims;
   CombinedHmmOptions options;

@@ -48,7 +48,7 @@ void run(const TrainDualArgs& a) {
       {"frames", frames},
       {"turned_copies", choice.report.turned_copies},
       {"fps", a.read.fps},
-      {"frame", to_string(parts.frame)},
+      {"frame", response_frame_name(parts.frame)},
       {"states", model.states()},
       {"dims", model.dims_b()},
       {"dims_a", model.dims_a()},
@@ -74,7 +74,7 @@ void run(const TrainDualArgs& a) {
   }
   fmt::print("{}: dual HMM of {} states on {} PCA dimensions ({:.1f} % of the energy), {} frame\n",
              a.out, model.states(), model.dims_b(), 100.0 * parts.eigenspace_b.kept_energy(),
-             to_string(parts.frame));
+             response_frame_name(parts.frame));
   fmt::print("  {} frames from {} pairs at {} fps; chosen on {} inner folds: {}\n", frames,
              pairs.size(), a.read.fps, choice.folds, choice.chosen);
   if (choice.report.turned_copies > 0)

@@ -123,7 +123,7 @@ void run(const TrainHmmArgs& args) {
   }
 
   MotionModelOptions options;
-  options.frame = parse_pose_frame(a.frame);
+  options.frame = parse_coordinate_frame(a.frame);
   options.eigenspace.energy = a.energy;
   if (a.dims > 0) options.eigenspace.dims = a.dims;
   options.hmm.states = a.states;

@@ -363,7 +363,7 @@ nlohmann::json evaluation_json(const DualHmm& model, const std::vector<PairEvalu
            {{"states", model.states()},
             {"dims_a", model.dims_a()},
             {"dims_b", model.dims_b()},
-            {"frame", to_string(model.parts().frame)},
+            {"frame", response_frame_name(model.parts().frame)},
             {"training_pairs",
              training_pairs ? nlohmann::json(*training_pairs) : nlohmann::json(nullptr)},
             {"knn_baseline_k", knn_baseline_k(model)}}},
@@ -534,13 +534,13 @@ ResponseChoice choose_response_model(
                                  pairs.front().pair.b.positions_mm.cols(), smallest_fold - 1})));
 
   std::vector<TrainingConfig> configs;
-  for (const ResponseFrame frame : options.frames) {
+  for (const CoordinateFrame frame : options.frames) {
     for (std::size_t s = 0; s < options.states.size(); ++s) {
       TrainingConfig c;
       c.options = options.base;
       c.options.frame = frame;
       c.options.body_frame.heading_frames =
-          frame == ResponseFrame::Relative ? options.heading_frames : 1;
+          frame == CoordinateFrame::Body ? options.heading_frames : 1;
       c.options.hmm.states = options.states[s];
       c.options.hmm.covariance = options.covariance;
       if (options.energy) {
@@ -549,7 +549,7 @@ ResponseChoice choose_response_model(
       } else {
         c.options.eigenspace.dims = dims;
       }
-      c.name = fmt::format("{}/s{}", to_string(frame), options.states[s]);
+      c.name = fmt::format("{}/s{}", response_frame_name(frame), options.states[s]);
       c.first_of_frame = s == 0;
       configs.push_back(std::move(c));
     }

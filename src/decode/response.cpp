@@ -185,7 +185,7 @@ namespace {
 // Room pose of a model-frame pose, given the model_from_room transform of its input frame.
 Eigen::VectorXd to_room(const DualHmm& model, const Eigen::Ref<const Eigen::VectorXd>& pose,
                         const SceneTransform& model_from_room) {
-  if (model.parts().frame == ResponseFrame::Room) return pose;
+  if (model.parts().frame == CoordinateFrame::Room) return pose;
   return transformed_pose(pose, model_from_room.inverse());
 }
 // One training frame's neighbour features: A's full pose (model frame), then the pose
@@ -239,7 +239,7 @@ std::vector<GeneratedFrame> ResponseStream::push(
   // The relative frame's heading looks back over heading_frames frames (this one included):
   // keep that many of A's latest frames, oldest first.
   const Eigen::Index history =
-      p.frame == ResponseFrame::Relative ? std::max(1, p.body_frame.heading_frames) : 1;
+      p.frame == CoordinateFrame::Body ? std::max(1, p.body_frame.heading_frames) : 1;
   Eigen::MatrixXd& recent = one_frame_.positions_mm;
   if (recent.rows() < std::min<Eigen::Index>(history, pushed_ + 1)) {
     recent.conservativeResize(recent.rows() + 1, Eigen::NoChange);

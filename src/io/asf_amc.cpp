@@ -530,6 +530,174 @@ class AsfParser {
   bool hierarchy_seen_ = false;
 };
 
+/// The state of one AMC parse against its skeleton: keyword lines, frame-number lines and bone
+/// lines each have their own method, like AsfParser's sections.
+class AmcParser {
+ public:
+  AmcParser(std::string_view text, const std::string& source, const Skeleton& skeleton,
+            const ReadOptions& options, std::vector<std::string>& warnings)
+      : reader_(text),
+        source_(source),
+        skeleton_(skeleton),
+        options_(options),
+        warnings_(warnings) {
+    for (std::size_t j = 0; j < skeleton.joints.size(); ++j) {
+      const Joint& joint = skeleton.joints[j];
+      if (!joint.channels.empty()) {
+        target_of_[joint.name] = targets_.size();
+        targets_.push_back({static_cast<int>(j), columns_, rotation_reversal(joint.channels)});
+      }
+      columns_ += static_cast<int>(joint.channels.size());
+    }
+    seen_.assign(targets_.size(), 0);
+  }
+
+  SkeletalMotion parse(double mm_per_unit) {
+    std::vector<std::string_view> t;
+    while (reader_.next(t)) {
+      if (t[0][0] == ':') {
+        parse_keyword(t);
+      } else if (t.size() == 1 && std::all_of(t[0].begin(), t[0].end(),
+                                              [](char c) { return c >= '0' && c <= '9'; })) {
+        parse_frame_number(t[0]);
+      } else {
+        parse_bone_line(t);
+      }
+    }
+    finish_frame();
+    if (frames_ == 0)
+      fail(source_, std::max<std::int64_t>(reader_.line(), 1),
+           "expected at least one frame (a frame number line), found none");
+    report_absent_bones();
+    warnings_.push_back(fmt::format("{}: AMC files hold no frame rate; assuming {} fps (CMU)",
+                                    source_, kAmcDefaultFps));
+    SkeletalMotion motion;
+    motion.skeleton = skeleton_;
+    motion.fps = kAmcDefaultFps;
+    motion.mm_per_unit = mm_per_unit;
+    motion.channel_values =
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            values_.data(), frames_, columns_);
+    return motion;
+  }
+
+ private:
+  /// Where one joint's AMC values go in a frame row.
+  struct Target {
+    int joint;
+    int first_column;
+    std::vector<int> perm;  // AMC value k → column first_column + perm[k]
+  };
+
+  void parse_keyword(const std::vector<std::string_view>& t) {
+    const std::int64_t line = reader_.line();
+    if (frames_ > 0)
+      fail(source_, line, fmt::format("expected a bone line or frame number, found '{}'", t[0]));
+    const std::string key = lower(t[0]);
+    if (key == ":fully-specified") {
+      fully_specified_ = true;
+    } else if (key == ":degrees") {
+      degrees_per_value_ = 1.0;
+    } else if (key == ":radians") {
+      degrees_per_value_ = kDegPerRad;
+    } else {
+      warnings_.push_back(fmt::format("{}:{}: unknown keyword '{}' ignored", source_, line, t[0]));
+    }
+  }
+
+  void parse_frame_number(std::string_view token) {
+    const std::int64_t line = reader_.line();
+    const std::optional<std::int64_t> parsed = text_table::parse_integer(token);
+    if (!parsed) fail(source_, line, fmt::format("expected a frame number, found '{}'", token));
+    if (frames_ > 0 && *parsed != last_frame_number_ + 1) {
+      fail(source_, line,
+           fmt::format("expected frame number {}, found {}", last_frame_number_ + 1, *parsed));
+    }
+    finish_frame();
+    ++frames_;
+    last_frame_number_ = *parsed;
+    frame_line_ = line;
+    values_.resize(values_.size() + static_cast<std::size_t>(columns_), 0.0);
+    std::fill(seen_.begin(), seen_.end(), 0);
+  }
+
+  void parse_bone_line(const std::vector<std::string_view>& t) {
+    const std::int64_t line = reader_.line();
+    if (frames_ == 0)
+      fail(source_, line,
+           fmt::format("expected a frame number before the first bone line, found '{}'", t[0]));
+    const auto it = target_of_.find(t[0]);
+    if (it == target_of_.end()) {
+      fail(source_, line,
+           fmt::format("expected a bone of the skeleton that has dofs, found '{}'", t[0]));
+    }
+    const std::size_t k = it->second;
+    if (seen_[k])
+      fail(source_, line,
+           fmt::format("bone '{}' given twice in frame {}", t[0], last_frame_number_));
+    seen_[k] = 1;
+    const Target& target = targets_[k];
+    const Joint& joint = skeleton_.joints[static_cast<std::size_t>(target.joint)];
+    if (t.size() - 1 != joint.channels.size()) {
+      fail(source_, line,
+           fmt::format("expected {} values for bone '{}', found {}", joint.channels.size(), t[0],
+                       t.size() - 1));
+    }
+    double* row =
+        values_.data() + static_cast<std::size_t>(frames_ - 1) * static_cast<std::size_t>(columns_);
+    for (std::size_t v = 0; v < target.perm.size(); ++v) {
+      const auto slot = static_cast<std::size_t>(target.perm[v]);
+      double value = number_at(t, v + 1, source_, line, "a dof value");
+      if (is_rotation(joint.channels[slot])) value *= degrees_per_value_;
+      row[static_cast<std::size_t>(target.first_column) + slot] = value;
+    }
+  }
+
+  /// Counts the bones the frame just read left out.
+  void finish_frame() {
+    if (frames_ == 0) return;
+    for (std::size_t k = 0; k < targets_.size(); ++k) {
+      if (seen_[k]) continue;
+      if (absent_++ == 0) {
+        first_absent_ = fmt::format(
+            "bone '{}' absent from frame {}",
+            skeleton_.joints[static_cast<std::size_t>(targets_[k].joint)].name, last_frame_number_);
+        first_absent_line_ = frame_line_;
+      }
+    }
+  }
+
+  void report_absent_bones() {
+    if (absent_ == 0) return;
+    const std::string what = fmt::format("{} bone-frames absent (first: {}), set to the rest pose",
+                                         absent_, first_absent_);
+    if (fully_specified_ && !options_.lenient) {
+      fail(source_, first_absent_line_, fmt::format("the file says :FULLY-SPECIFIED but {}", what),
+           true);
+    }
+    warnings_.push_back(fmt::format("{}: {}", source_, what));
+  }
+
+  LineReader reader_;
+  const std::string& source_;
+  const Skeleton& skeleton_;
+  const ReadOptions& options_;
+  std::vector<std::string>& warnings_;
+  std::map<std::string, std::size_t, std::less<>> target_of_;
+  std::vector<Target> targets_;
+  int columns_ = 0;
+  bool fully_specified_ = false;
+  double degrees_per_value_ = 1.0;
+  std::vector<double> values_;  // frames × columns, row-major
+  std::int64_t frames_ = 0;
+  std::int64_t last_frame_number_ = 0;
+  std::int64_t frame_line_ = 0;
+  std::vector<char> seen_;
+  std::int64_t absent_ = 0;
+  std::string first_absent_;
+  std::int64_t first_absent_line_ = 0;
+};
+
 }  // namespace
 
 Skeleton parse_asf(std::string_view text, const std::string& source_name,
@@ -546,141 +714,7 @@ Skeleton read_asf(const std::filesystem::path& asf, const ReadOptions& options,
 SkeletalMotion parse_amc(std::string_view text, const std::string& source_name,
                          const Skeleton& skeleton, double mm_per_unit, const ReadOptions& options,
                          std::vector<std::string>& warnings) {
-  // Where each joint's AMC values go in a frame row (Skeleton's own helpers live in another
-  // file; the layout is simple enough to compute here).
-  struct Target {
-    int joint;
-    int first_column;
-    std::vector<int> perm;  // AMC value k → column first_column + perm[k]
-  };
-  std::map<std::string, std::size_t, std::less<>> target_of;
-  std::vector<Target> targets;
-  int columns = 0;
-  for (std::size_t j = 0; j < skeleton.joints.size(); ++j) {
-    const Joint& joint = skeleton.joints[j];
-    if (!joint.channels.empty()) {
-      target_of[joint.name] = targets.size();
-      targets.push_back({static_cast<int>(j), columns, rotation_reversal(joint.channels)});
-    }
-    columns += static_cast<int>(joint.channels.size());
-  }
-
-  LineReader reader(text);
-  std::vector<std::string_view> t;
-  bool fully_specified = false;
-  double degrees_per_value = 1.0;
-  std::vector<double> values;  // frames × columns, row-major
-  std::int64_t frames = 0;
-  std::int64_t last_frame_number = 0;
-  std::int64_t frame_line = 0;
-  std::vector<char> seen(targets.size(), 0);
-  std::int64_t absent = 0;
-  std::string first_absent;
-  std::int64_t first_absent_line = 0;
-
-  auto finish_frame = [&] {
-    if (frames == 0) return;
-    for (std::size_t k = 0; k < targets.size(); ++k) {
-      if (seen[k]) continue;
-      if (absent++ == 0) {
-        first_absent = fmt::format("bone '{}' absent from frame {}",
-                                   skeleton.joints[static_cast<std::size_t>(targets[k].joint)].name,
-                                   last_frame_number);
-        first_absent_line = frame_line;
-      }
-    }
-  };
-
-  while (reader.next(t)) {
-    const auto line = reader.line();
-    if (t[0][0] == ':') {
-      const std::string key = lower(t[0]);
-      if (frames > 0)
-        fail(source_name, line,
-             fmt::format("expected a bone line or frame number, found '{}'", t[0]));
-      if (key == ":fully-specified") {
-        fully_specified = true;
-      } else if (key == ":degrees") {
-        degrees_per_value = 1.0;
-      } else if (key == ":radians") {
-        degrees_per_value = kDegPerRad;
-      } else {
-        warnings.push_back(
-            fmt::format("{}:{}: unknown keyword '{}' ignored", source_name, line, t[0]));
-      }
-      continue;
-    }
-    if (t.size() == 1 &&
-        std::all_of(t[0].begin(), t[0].end(), [](char c) { return c >= '0' && c <= '9'; })) {
-      const std::optional<std::int64_t> parsed = text_table::parse_integer(t[0]);
-      if (!parsed)
-        fail(source_name, line, fmt::format("expected a frame number, found '{}'", t[0]));
-      const std::int64_t number = *parsed;
-      if (frames > 0 && number != last_frame_number + 1) {
-        fail(source_name, line,
-             fmt::format("expected frame number {}, found {}", last_frame_number + 1, number));
-      }
-      finish_frame();
-      ++frames;
-      last_frame_number = number;
-      frame_line = line;
-      values.resize(values.size() + static_cast<std::size_t>(columns), 0.0);
-      std::fill(seen.begin(), seen.end(), 0);
-      continue;
-    }
-    if (frames == 0)
-      fail(source_name, line,
-           fmt::format("expected a frame number before the first bone line, found '{}'", t[0]));
-    const auto it = target_of.find(t[0]);
-    if (it == target_of.end()) {
-      fail(source_name, line,
-           fmt::format("expected a bone of the skeleton that has dofs, found '{}'", t[0]));
-    }
-    const std::size_t k = it->second;
-    if (seen[k])
-      fail(source_name, line,
-           fmt::format("bone '{}' given twice in frame {}", t[0], last_frame_number));
-    seen[k] = 1;
-    const Target& target = targets[k];
-    const Joint& joint = skeleton.joints[static_cast<std::size_t>(target.joint)];
-    if (t.size() - 1 != joint.channels.size()) {
-      fail(source_name, line,
-           fmt::format("expected {} values for bone '{}', found {}", joint.channels.size(), t[0],
-                       t.size() - 1));
-    }
-    double* row =
-        values.data() + static_cast<std::size_t>(frames - 1) * static_cast<std::size_t>(columns);
-    for (std::size_t v = 0; v < target.perm.size(); ++v) {
-      const auto slot = static_cast<std::size_t>(target.perm[v]);
-      double value = number_at(t, v + 1, source_name, line, "a dof value");
-      if (is_rotation(joint.channels[slot])) value *= degrees_per_value;
-      row[static_cast<std::size_t>(target.first_column) + slot] = value;
-    }
-  }
-  finish_frame();
-  if (frames == 0)
-    fail(source_name, std::max<std::int64_t>(reader.line(), 1),
-         "expected at least one frame (a frame number line), found none");
-  if (absent > 0) {
-    const std::string what = fmt::format("{} bone-frames absent (first: {}), set to the rest pose",
-                                         absent, first_absent);
-    if (fully_specified && !options.lenient) {
-      fail(source_name, first_absent_line,
-           fmt::format("the file says :FULLY-SPECIFIED but {}", what), true);
-    }
-    warnings.push_back(fmt::format("{}: {}", source_name, what));
-  }
-  warnings.push_back(fmt::format("{}: AMC files hold no frame rate; assuming {} fps (CMU)",
-                                 source_name, kAmcDefaultFps));
-
-  SkeletalMotion motion;
-  motion.skeleton = skeleton;
-  motion.fps = kAmcDefaultFps;
-  motion.mm_per_unit = mm_per_unit;
-  motion.channel_values =
-      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-          values.data(), frames, columns);
-  return motion;
+  return AmcParser(text, source_name, skeleton, options, warnings).parse(mm_per_unit);
 }
 
 std::filesystem::path default_asf_for(const std::filesystem::path& amc) {

@@ -11,14 +11,14 @@
 
 namespace duet {
 
-ResponseFrame parse_response_frame(const std::string& name) {
-  if (name == "room") return ResponseFrame::Room;
-  if (name == "relative") return ResponseFrame::Relative;
+CoordinateFrame parse_response_frame(const std::string& name) {
+  if (name == "room") return CoordinateFrame::Room;
+  if (name == "relative" || name == "body") return CoordinateFrame::Body;
   throw InvalidArgument(fmt::format("unknown frame '{}': expected room or relative", name));
 }
 
-std::string to_string(ResponseFrame frame) {
-  return frame == ResponseFrame::Room ? "room" : "relative";
+std::string response_frame_name(CoordinateFrame frame) {
+  return frame == CoordinateFrame::Room ? "room" : "relative";
 }
 
 TurnedCopies parse_turned_copies(const std::string& name) {
@@ -101,49 +101,6 @@ std::vector<TrainingPair> with_turned_copies(const std::vector<TrainingPair>& pa
     }
     out.push_back(std::move(copy));
   }
-  return out;
-}
-
-namespace {
-SceneTransform one_frame_transform(const MotionClip& a, Eigen::Index frame,
-                                   const BodyFrameSpec& spec) {
-  const MotionClip one = slice_frames(a, frame, 1);
-  if (spec.root.empty() && spec.left.empty() && spec.right.empty())
-    return normalising_transform(one);
-  return normalising_transform(one, spec.root, spec.left, spec.right);
-}
-}  // namespace
-
-SceneTransform body_from_room(const MotionClip& a, Eigen::Index frame, const BodyFrameSpec& spec) {
-  if (spec.heading_frames < 1)
-    throw InvalidArgument(
-        fmt::format("body frame: heading_frames must be ≥ 1, got {}", spec.heading_frames));
-  const SceneTransform current = one_frame_transform(a, frame, spec);
-  if (spec.heading_frames == 1) return current;
-  // Each transform is a turn about Y by −heading, so its inverse maps +Z to that frame's facing.
-  Eigen::Vector3d facing = Eigen::Vector3d::Zero();
-  for (Eigen::Index f = std::max<Eigen::Index>(0, frame - spec.heading_frames + 1); f <= frame; ++f)
-    facing += one_frame_transform(a, f, spec).rotation.transpose().col(2);
-  if (std::hypot(facing.x(), facing.z()) < 1e-9)
-    throw NumericalError(fmt::format(
-        "body frame: A's facing directions over frames {}..{} cancel out; no mean heading",
-        std::max<Eigen::Index>(0, frame - spec.heading_frames + 1), frame));
-  const double heading = std::atan2(facing.x(), facing.z());
-  // The root on the ground, from this frame's transform (translation = −(R root) on x, z).
-  Eigen::Vector3d root_ground = -(current.rotation.transpose() * current.translation_mm);
-  root_ground.y() = 0.0;
-  SceneTransform out;
-  out.rotation = Eigen::AngleAxisd(-heading, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  out.translation_mm = -(out.rotation * root_ground);
-  out.translation_mm.y() = 0.0;
-  return out;
-}
-
-Eigen::VectorXd transformed_pose(const Eigen::Ref<const Eigen::VectorXd>& pose,
-                                 const SceneTransform& transform) {
-  Eigen::VectorXd out(pose.size());
-  for (Eigen::Index p = 0; p + 2 < pose.size(); p += 3)
-    out.segment<3>(p) = transform.rotation * pose.segment<3>(p) + transform.translation_mm;
   return out;
 }
 
@@ -232,7 +189,7 @@ void to_model_frame(const TrainingPair& pair, const DualHmmOptions& options, Eig
                     Eigen::MatrixXd& b) {
   a = pair.a.positions_mm;
   b = pair.b.positions_mm;
-  if (options.frame == ResponseFrame::Room) return;
+  if (options.frame == CoordinateFrame::Room) return;
   for (Eigen::Index t = 0; t < a.rows(); ++t) {
     const SceneTransform tr = body_from_room(pair.a, t, options.body_frame);
     a.row(t) = transformed_pose(pair.a.positions_mm.row(t).transpose(), tr).transpose();
@@ -291,9 +248,9 @@ void DualHmm::check_input(const MotionClip& a) const {
 Eigen::VectorXd DualHmm::a_in_model_frame(const MotionClip& a, Eigen::Index frame,
                                           SceneTransform* model_from_room) const {
   SceneTransform tr;
-  if (p_.frame == ResponseFrame::Relative) tr = body_from_room(a, frame, p_.body_frame);
+  if (p_.frame == CoordinateFrame::Body) tr = body_from_room(a, frame, p_.body_frame);
   if (model_from_room) *model_from_room = tr;
-  if (p_.frame == ResponseFrame::Room) return a.positions_mm.row(frame).transpose();
+  if (p_.frame == CoordinateFrame::Room) return a.positions_mm.row(frame).transpose();
   return transformed_pose(a.positions_mm.row(frame).transpose(), tr);
 }
 
@@ -325,7 +282,7 @@ DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOpti
     if (!pair.a.positions_mm.allFinite() || !pair.b.positions_mm.allFinite())
       throw NumericalError(what + ": has missing (NaN) coordinates; fill gaps first");
   }
-  const std::vector<TrainingPair> training = options.frame == ResponseFrame::Room
+  const std::vector<TrainingPair> training = options.frame == CoordinateFrame::Room
                                                  ? with_turned_copies(pairs, options.turned_copies)
                                                  : pairs;
   DualHmmReport local;
@@ -447,7 +404,7 @@ nlohmann::json DualHmm::to_json() const {
       {"point_names_a", p_.point_names_a},
       {"point_names_b", p_.point_names_b},
       {"fps", p_.fps},
-      {"frame", to_string(p_.frame)},
+      {"frame", response_frame_name(p_.frame)},
       {"body_frame",
        {{"root", p_.body_frame.root},
         {"left", p_.body_frame.left},

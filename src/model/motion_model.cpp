@@ -8,14 +8,6 @@
 
 namespace duet {
 
-PoseFrame parse_pose_frame(const std::string& name) {
-  if (name == "room") return PoseFrame::Room;
-  if (name == "body") return PoseFrame::Body;
-  throw InvalidArgument(fmt::format("pose frame must be 'room' or 'body', got '{}'", name));
-}
-
-std::string to_string(PoseFrame frame) { return frame == PoseFrame::Room ? "room" : "body"; }
-
 nlohmann::json MotionModel::to_json() const {
   return {{"points", points},
           {"fps", fps},
@@ -36,7 +28,7 @@ MotionModel MotionModel::from_json(const nlohmann::json& body, const std::string
   try {
     model.points = body.at("points").get<std::vector<std::string>>();
     model.fps = body.at("fps").get<double>();
-    model.frame = parse_pose_frame(body.value("pose_frame", std::string("room")));
+    model.frame = parse_coordinate_frame(body.value("pose_frame", std::string("room")));
   } catch (const nlohmann::json::exception& e) {
     throw ParseError(source, FileLocation::nowhere(),
                      fmt::format("motion model header is malformed: {}", e.what()));
@@ -62,8 +54,8 @@ MotionModel MotionModel::from_json(const nlohmann::json& body, const std::string
   return model;
 }
 
-Eigen::MatrixXd poses_in_frame(const MotionClip& clip, PoseFrame frame) {
-  if (frame == PoseFrame::Room) return clip.positions_mm;
+Eigen::MatrixXd poses_in_frame(const MotionClip& clip, CoordinateFrame frame) {
+  if (frame == CoordinateFrame::Room) return clip.positions_mm;
   Eigen::MatrixXd out(clip.frames(), clip.positions_mm.cols());
   for (Eigen::Index f = 0; f < clip.frames(); ++f) {
     const SceneTransform body_from_world = body_from_room(clip, f, BodyFrameSpec{});
@@ -73,7 +65,7 @@ Eigen::MatrixXd poses_in_frame(const MotionClip& clip, PoseFrame frame) {
   return out;
 }
 
-FittedEigenspace fit_eigenspace(const std::vector<MotionClip>& clips, PoseFrame frame,
+FittedEigenspace fit_eigenspace(const std::vector<MotionClip>& clips, CoordinateFrame frame,
                                 const EigenspaceOptions& options) {
   if (clips.empty()) throw InvalidArgument("motion model: no training clips");
   const MotionClip& first = clips.front();

@@ -311,7 +311,7 @@ BodyTracker::BodyTracker(const Camera& camera, MotionModel model, BodyTrackerOpt
       options_(std::move(options)),
       filter_((options_.validate(), options_.annealing)) {
   validate(camera_, "tracking camera");
-  if (model_.frame != PoseFrame::Body) {
+  if (model_.frame != CoordinateFrame::Body) {
     throw InvalidArgument(
         "the tracker needs a motion model trained in the body frame (duet train hmm --frame "
         "body); this one is in room coordinates");

@@ -104,7 +104,7 @@ TEST(BadCovarianceCli, ScoreRefusesAnHmmModelWithAnIndefiniteCovariance) {
   TempDir dir;
   const TrainingPair pair = synthetic_pair();
   MotionModelOptions options;
-  options.frame = PoseFrame::Room;  // one point has no heading
+  options.frame = CoordinateFrame::Room;  // one point has no heading
   options.eigenspace.dims = 3;
   options.hmm.states = 2;
   const MotionModel model = train_motion_model({pair.a}, options);

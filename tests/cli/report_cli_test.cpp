@@ -69,7 +69,7 @@ MotionModel planted_model() {
   MotionModel model;
   model.points = {"a", "b"};
   model.fps = 30.0;
-  model.frame = PoseFrame::Room;
+  model.frame = CoordinateFrame::Room;
   model.eigenspace = Eigenspace(Eigen::VectorXd::Zero(6), basis, eigenvalues);
   model.hmm = GaussianHmm(Eigen::Vector3d(0.5, 0.3, 0.2), a,
                           GaussianEmission(std::move(states), CovarianceType::Full));

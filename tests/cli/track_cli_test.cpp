@@ -42,7 +42,7 @@ void write_model(const fs::path& path) {
     clips.push_back(resample(slice_frames(read_motion(data_dir() / name, read).clip, 1), 30.0));
   }
   MotionModelOptions options;
-  options.frame = PoseFrame::Body;
+  options.frame = CoordinateFrame::Body;
   options.hmm.states = 8;
   options.hmm.baum_welch.max_iterations = 20;
   save_motion_model(path, train_motion_model(clips, options));

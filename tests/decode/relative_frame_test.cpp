@@ -77,7 +77,7 @@ TrainingPair make_pair(const Eigen::Vector3d& start, double heading0, double tur
   return pair;
 }
 
-DualHmmOptions options_for(ResponseFrame frame) {
+DualHmmOptions options_for(CoordinateFrame frame) {
   DualHmmOptions o;
   o.hmm.states = 3;
   o.eigenspace.dims = 6;
@@ -103,7 +103,7 @@ TEST_P(RelativeFrame, ReproducesARigidlyAttachedPartner) {
   options.decoder.window_start = WindowStart::ModelPrior;
   options.reconstruct_reduced = false;  // the stored training frame: no PCA loss
   options.smoothing.weights = {1.0};    // the true B jumps between gestures: keep them sharp
-  const DualHmm relative = DualHmm::train(train, options_for(ResponseFrame::Relative));
+  const DualHmm relative = DualHmm::train(train, options_for(CoordinateFrame::Body));
   const double relative_error = mean_error(relative, test, options);
   // Every training B frame equals the true B of its gesture exactly in A's body frame; the body
   // frame is computed from A's jittered shoulders (σ = 1 mm over 400 mm ⇒ heading error
@@ -119,7 +119,7 @@ TEST_P(RelativeFrame, ReproducesARigidlyAttachedPartner) {
   EXPECT_LT(nn_error, 15.0);
   // In the room frame the test trajectory is far from every training place (≥ 3 m), so B's
   // error is large: the relative frame is what made the answer exact.
-  const DualHmm room = DualHmm::train(train, options_for(ResponseFrame::Room));
+  const DualHmm room = DualHmm::train(train, options_for(CoordinateFrame::Room));
   const double room_error = mean_error(room, test, options);
   RecordProperty("room_error_mm", std::to_string(room_error));
   EXPECT_GT(room_error, 500.0);
@@ -137,8 +137,8 @@ TEST(InnerCrossValidation, ChoosesTheRelativeFrameForARigidlyAttachedPartner) {
   response.decoder.window_start = WindowStart::ModelPrior;
   response.smoothing.weights = {1.0};
   std::vector<ResponseCandidate> candidates = {
-      {"room", options_for(ResponseFrame::Room), response},
-      {"relative", options_for(ResponseFrame::Relative), response}};
+      {"room", options_for(CoordinateFrame::Room), response},
+      {"relative", options_for(CoordinateFrame::Body), response}};
   const CandidateSelection one = select_by_inner_cross_validation(train, groups, candidates, 2, 1);
   EXPECT_EQ(one.chosen, 1u);
   ASSERT_EQ(one.scores.size(), 2u);
@@ -158,7 +158,7 @@ TEST(InnerCrossValidation, RejectsOneGroupAndMismatchedSizes) {
   const std::vector<NamedPair> train = {{"a", make_pair({0, 0, 0}, 0.3, 0.01, 60, 0, 1)},
                                         {"b", make_pair({900, 0, 0}, 0.1, 0.01, 60, 1, 2)}};
   const std::vector<ResponseCandidate> candidates = {
-      {"room", options_for(ResponseFrame::Room), thesis_response_options()}};
+      {"room", options_for(CoordinateFrame::Room), thesis_response_options()}};
   EXPECT_THROW(select_by_inner_cross_validation(train, {4, 4}, candidates), InvalidArgument);
   EXPECT_THROW(select_by_inner_cross_validation(train, {0}, candidates), InvalidArgument);
   EXPECT_THROW(select_by_inner_cross_validation(train, {0, 1}, {}), InvalidArgument);
@@ -198,7 +198,7 @@ TEST(BodyFrame, AveragesTheHeadingOverEarlierFrames) {
 TEST(RelativeFrame, AveragedHeadingStreamsLikeBatch) {
   const std::vector<TrainingPair> train = {make_pair({0, 0, 0}, 0.3, 0.01, 120, 0, 1)};
   const TrainingPair test = make_pair({-3000, 0, 2500}, -1.2, 0.05, 60, 2, 3);
-  DualHmmOptions o = options_for(ResponseFrame::Relative);
+  DualHmmOptions o = options_for(CoordinateFrame::Body);
   o.body_frame.heading_frames = 5;
   const DualHmm model = DualHmm::train(train, o);
   EXPECT_EQ(DualHmm::from_json(model.to_json()).parts().body_frame.heading_frames, 5);

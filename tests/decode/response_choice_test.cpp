@@ -143,7 +143,7 @@ ResponseChoiceOptions small_grid() {
 TEST(ResponseChoice, ARigidPartnerIsAnsweredInTheRelativeFrame) {
   const auto pairs = synthetic_pairs({true, 0}, 4);
   const ResponseChoice choice = choose_response_model(pairs, {0, 1, 2, 3}, small_grid());
-  EXPECT_EQ(choice.model.parts().frame, ResponseFrame::Relative) << choice.chosen;
+  EXPECT_EQ(choice.model.parts().frame, CoordinateFrame::Body) << choice.chosen;
   EXPECT_EQ(choice.folds, 4);
   // room/relative × k 1, 10 × lags 0, 1 s: 8 candidates, each scored.
   EXPECT_EQ(choice.scores.size(), 8u);
@@ -158,7 +158,7 @@ TEST(ResponseChoice, ALatePartnerIsAnsweredWithTheLag) {
   s.lag = 30;
   const auto pairs = synthetic_pairs(s, 3, 240);
   ResponseChoiceOptions o = small_grid();
-  o.frames = {ResponseFrame::Room};
+  o.frames = {CoordinateFrame::Room};
   const ResponseChoice choice = choose_response_model(pairs, {0, 1, 2}, o);
   EXPECT_EQ(recorded_response_options(choice.model).neighbours.lag_frames, 30) << choice.chosen;
 }

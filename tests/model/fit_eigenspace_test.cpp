@@ -28,10 +28,10 @@ MotionClip one_point_clip(std::initializer_list<double> xs) {
 // projections are x − 3: clip 1 → (−3, −1), clip 2 → (1, 3).
 TEST(FitEigenspace, PoolsTheClipsAndProjectsEachByHand) {
   const std::vector<MotionClip> clips = {one_point_clip({0.0, 2.0}), one_point_clip({4.0, 6.0})};
-  const FittedEigenspace fitted = fit_eigenspace(clips, PoseFrame::Room, EigenspaceOptions{});
+  const FittedEigenspace fitted = fit_eigenspace(clips, CoordinateFrame::Room, EigenspaceOptions{});
   EXPECT_EQ(fitted.points, std::vector<std::string>{"p"});
   EXPECT_DOUBLE_EQ(fitted.fps, 30.0);
-  EXPECT_EQ(fitted.frame, PoseFrame::Room);
+  EXPECT_EQ(fitted.frame, CoordinateFrame::Room);
   ASSERT_EQ(fitted.eigenspace.dims(), 1);
   const double tol = 1e-12;  // a 3 × 3 symmetric eigenproblem: rounding only
   EXPECT_NEAR(fitted.eigenspace.mean()(0), 3.0, tol);
@@ -73,10 +73,10 @@ TEST(FitEigenspace, IsTheEigenspaceOfTheModelsBuiltOnIt) {
   const std::vector<MotionClip> clips = {random_clip(1, 40), random_clip(2, 40)};
   EigenspaceOptions space;
   space.dims = 3;
-  const FittedEigenspace fitted = fit_eigenspace(clips, PoseFrame::Room, space);
+  const FittedEigenspace fitted = fit_eigenspace(clips, CoordinateFrame::Room, space);
 
   MotionModelOptions options;
-  options.frame = PoseFrame::Room;
+  options.frame = CoordinateFrame::Room;
   options.eigenspace = space;
   options.hmm.states = 3;
   options.hmm.baum_welch.seed = 4;
@@ -95,11 +95,11 @@ TEST(FitEigenspace, IsTheEigenspaceOfTheModelsBuiltOnIt) {
 }
 
 TEST(FitEigenspace, RefusesNoClipsOtherPointsAndOtherRates) {
-  EXPECT_THROW(fit_eigenspace({}, PoseFrame::Room, EigenspaceOptions{}), InvalidArgument);
+  EXPECT_THROW(fit_eigenspace({}, CoordinateFrame::Room, EigenspaceOptions{}), InvalidArgument);
   MotionClip renamed = one_point_clip({4.0, 6.0});
   renamed.point_names = {"q"};
   try {
-    fit_eigenspace({one_point_clip({0.0, 2.0}), renamed}, PoseFrame::Room, EigenspaceOptions{});
+    fit_eigenspace({one_point_clip({0.0, 2.0}), renamed}, CoordinateFrame::Room, EigenspaceOptions{});
     FAIL() << "other points were accepted";
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("clip 1 has other points"), std::string::npos) << e.what();
@@ -107,13 +107,13 @@ TEST(FitEigenspace, RefusesNoClipsOtherPointsAndOtherRates) {
   MotionClip faster = one_point_clip({4.0, 6.0});
   faster.fps = 120.0;
   try {
-    fit_eigenspace({one_point_clip({0.0, 2.0}), faster}, PoseFrame::Room, EigenspaceOptions{});
+    fit_eigenspace({one_point_clip({0.0, 2.0}), faster}, CoordinateFrame::Room, EigenspaceOptions{});
     FAIL() << "another rate was accepted";
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("120 fps"), std::string::npos) << e.what();
   }
   // One frame in all has no principal direction (Eigenspace::fit's own error).
-  EXPECT_THROW(fit_eigenspace({one_point_clip({1.0})}, PoseFrame::Room, EigenspaceOptions{}),
+  EXPECT_THROW(fit_eigenspace({one_point_clip({1.0})}, CoordinateFrame::Room, EigenspaceOptions{}),
                NumericalError);
 }
 

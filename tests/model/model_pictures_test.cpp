@@ -268,7 +268,7 @@ TEST(ModelPictures, OneDimensionalModelIsDrawnOnTheXAxis) {
 TEST(ModelPictures, MotionModelClipsAreProjectedIntoItsEigenspace) {
   MotionModel model;
   model.points = {"p"};
-  model.frame = PoseFrame::Room;
+  model.frame = CoordinateFrame::Room;
   model.eigenspace = known_space();
   model.hmm = two_state_hmm();
   MotionClip clip;

@@ -137,7 +137,7 @@ TEST(BodyTracker, RanksAHeldOutSquatBelowADepthShiftedStandingBody) {
   const MotionClip squats = load("22_14.bvh");
   const Eigen::Index half = squats.frames() / 2;
   MotionModelOptions options;
-  options.frame = PoseFrame::Body;
+  options.frame = CoordinateFrame::Body;
   options.eigenspace.energy = 0.97;
   options.hmm.states = 8;
   options.hmm.baum_welch.max_iterations = 20;
@@ -207,7 +207,7 @@ TEST(BodyTracker, RanksAHeldOutSquatBelowADepthShiftedStandingBody) {
 TEST(BodyTracker, RejectsARoomFrameModel) {
   DUET_REQUIRE_DATA("cmu/18_01.bvh");
   SyntheticScene scene = make_scene();
-  scene.model.frame = PoseFrame::Room;
+  scene.model.frame = CoordinateFrame::Room;
   EXPECT_THROW(BodyTracker(scene.camera, scene.model, BodyTrackerOptions{}),
                ::duet::InvalidArgument);
 }

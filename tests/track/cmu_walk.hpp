@@ -23,7 +23,7 @@ inline CmuWalk cmu_walk_and_model() {
   a = resample(slice_frames(a, 1), 30.0);  // frame 0 is the added T-pose
   b = resample(slice_frames(b, 1), 30.0);
   MotionModelOptions options;
-  options.frame = PoseFrame::Body;
+  options.frame = CoordinateFrame::Body;
   options.hmm.states = 8;
   options.hmm.baum_welch.max_iterations = 20;
   walk.model = train_motion_model({a, b}, options);

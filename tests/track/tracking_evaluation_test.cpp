@@ -26,7 +26,7 @@ TEST(TrackingEvaluation, FloorIsExactForAFullEigenspaceAndErrorsObeyTheTriangleI
       resample(slice_frames(read_motion(test::data_dir() / "cmu/18_01.bvh", read).clip, 1), 30.0),
       0, 40);
   MotionModelOptions options;
-  options.frame = PoseFrame::Body;
+  options.frame = CoordinateFrame::Body;
   options.eigenspace.energy = 1.0;
   options.hmm.states = 2;
   options.hmm.baum_welch.max_iterations = 3;
@@ -145,7 +145,7 @@ TEST(BodyTrackerFitState, RecoversAStateFromItsOwnVertices) {
       resample(slice_frames(read_motion(test::data_dir() / "cmu/18_01.bvh", read).clip, 1), 30.0),
       0, 60);
   MotionModelOptions options;
-  options.frame = PoseFrame::Body;
+  options.frame = CoordinateFrame::Body;
   options.hmm.states = 3;
   options.hmm.baum_welch.max_iterations = 3;
   const MotionModel model = train_motion_model({clip}, options);

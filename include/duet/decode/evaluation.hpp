@@ -181,7 +181,7 @@ nlohmann::json evaluation_json(const DualHmm& model, const std::vector<PairEvalu
 /// of baseline 3 chosen the same way among the frame-by-frame neighbour means in the chosen frame.
 struct ResponseChoiceOptions {
   DualHmmOptions base;  ///< seed, iterations, tolerance, floor; frame/states/dims are the grid's
-  std::vector<ResponseFrame> frames{ResponseFrame::Room, ResponseFrame::Relative};
+  std::vector<CoordinateFrame> frames{CoordinateFrame::Room, CoordinateFrame::Body};
   int heading_frames = 100000;  ///< relative frame: A's mean heading over the whole input so far
   std::vector<int> states{8, 16};
   CovarianceType covariance = CovarianceType::Diagonal;
@@ -203,7 +203,7 @@ void validate(const ResponseChoiceOptions& options);
 /// settings; to_choice_options makes the options (and validates them).
 struct ResponseChoiceRequest {
   std::optional<int> states;
-  std::optional<ResponseFrame> frame;
+  std::optional<CoordinateFrame> frame;
   std::optional<int> heading_frames;
   std::optional<CovarianceType> covariance;
   std::optional<int> dims;

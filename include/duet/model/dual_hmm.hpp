@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "duet/body/body_frame.hpp"
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/motion_clip.hpp"
 #include "duet/model/eigenspace.hpp"
@@ -17,37 +18,14 @@
 
 namespace duet {
 
-/// Where the model's poses live. Room: the clips' own world frame (after any scene
-/// normalisation the caller did). Relative: at every frame both people are expressed in A's
-/// body frame of that frame — A's root on the origin (height kept) facing +Z, turned about the
-/// vertical only — so the model learns where B is relative to A; outputs are mapped back.
-enum class ResponseFrame { Room, Relative };
-/// "room" | "relative"; InvalidArgument otherwise.
-ResponseFrame parse_response_frame(const std::string& name);
-std::string to_string(ResponseFrame frame);
-
-/// A's root point and two points across A's body that define its heading (as
-/// normalising_transform). All empty: chosen from the point names clip_ops knows.
-/// `heading_frames` (≥ 1): the heading is the mean facing direction (unit vectors on the ground,
-/// summed) over this frame and the `heading_frames − 1` before it — causal, so streaming and
-/// batch agree. 1 is SPEC's per-frame heading; more steadies a heading taken from points that
-/// twist or are mis-tracked (hhi's shoulders swing by 5–23° s.d. within one handshake, which
-/// throws a partner 1 m away sideways by 100–400 mm). Cost: heading_frames one-frame transforms
-/// per frame (a stream keeps that many of A's frames).
-struct BodyFrameSpec {
-  std::string root, left, right;
-  int heading_frames = 1;
-};
-
-/// The transform taking room coordinates to A's body frame at frame `frame` of `a` (the Relative
-/// setting): the root of that frame on the vertical axis, the heading averaged over frames
-/// [frame − heading_frames + 1, frame] (those that exist).
-/// Throws InvalidArgument (unknown points, heading_frames < 1) or NumericalError (points missing
-/// or aligned).
-SceneTransform body_from_room(const MotionClip& a, Eigen::Index frame, const BodyFrameSpec& spec);
-/// Applies a transform to one pose vector (3P, mm).
-Eigen::VectorXd transformed_pose(const Eigen::Ref<const Eigen::VectorXd>& pose,
-                                 const SceneTransform& transform);
+/// Where the model's poses live (CoordinateFrame, body_frame.hpp). Room: the clips' own world
+/// frame (after any scene normalisation the caller did). Body ("relative" in files and flags): at
+/// every frame both people are expressed in A's body frame of that frame, so the model learns
+/// where B is relative to A; outputs are mapped back.
+/// "room" | "relative" (also "body"); InvalidArgument otherwise.
+CoordinateFrame parse_response_frame(const std::string& name);
+/// "room" | "relative": the pair model's spelling of a coordinate frame.
+std::string response_frame_name(CoordinateFrame frame);
 
 /// One time-aligned training pair: A (the input person) and B (the character), same frame
 /// count and rate; every pair has the same point names per person. No NaN (fill gaps first).
@@ -88,7 +66,7 @@ struct DualHmmOptions {
   /// One eigenspace over A's and B's frames pooled (thesis §6.5.1; needs A and B to have the same
   /// number of points) or one each.
   bool pooled_eigenspace = true;
-  ResponseFrame frame = ResponseFrame::Room;
+  CoordinateFrame frame = CoordinateFrame::Room;
   BodyFrameSpec body_frame;
   TurnedCopies turned_copies = TurnedCopies::Missing;
 };
@@ -111,7 +89,7 @@ void validate(const DualHmmOptions& options);
 struct DualHmmParts {
   std::vector<std::string> point_names_a, point_names_b;
   double fps = 30.0;
-  ResponseFrame frame = ResponseFrame::Room;
+  CoordinateFrame frame = CoordinateFrame::Room;
   BodyFrameSpec body_frame;
   bool pooled_eigenspace = true;
   Eigenspace eigenspace_a, eigenspace_b;

@@ -8,24 +8,18 @@
 #include <string>
 #include <vector>
 
+#include "duet/body/body_frame.hpp"
 #include "duet/io/motion_clip.hpp"
 #include "duet/model/eigenspace.hpp"
 #include "duet/model/gaussian_hmm.hpp"
 
 namespace duet {
 
-/// Where the poses of a motion model live. Room: the clips' own world frame. Body: every frame
-/// moved so that the person's root is on the vertical axis (height kept) facing +Z — the pose
-/// without its ground position and heading, which is what the tracker's state adds back.
-enum class PoseFrame { Room, Body };
-PoseFrame parse_pose_frame(const std::string& name);  ///< "room" | "body"; InvalidArgument else
-std::string to_string(PoseFrame frame);
-
 /// Invariants: eigenspace.input_dims() == 3 · points.size(); hmm.dims() == eigenspace.dims().
 struct MotionModel {
   std::vector<std::string> points;
   double fps = 30.0;
-  PoseFrame frame = PoseFrame::Room;
+  CoordinateFrame frame = CoordinateFrame::Room;
   Eigenspace eigenspace;
   GaussianHmm hmm;
   nlohmann::json training;  ///< free-form record of how it was trained (inputs, history, seed)
@@ -35,12 +29,12 @@ struct MotionModel {
 };
 
 /// The rows of a clip's pose vectors in the given frame: Room leaves them as they are; Body
-/// moves every frame to its own body frame (body_from_room in dual_hmm.hpp: root on the vertical
+/// moves every frame to its own body frame (body_from_room in body_frame.hpp: root on the vertical
 /// axis, facing +Z). NumericalError when a frame has no heading (aligned hip points).
-Eigen::MatrixXd poses_in_frame(const MotionClip& clip, PoseFrame frame);
+Eigen::MatrixXd poses_in_frame(const MotionClip& clip, CoordinateFrame frame);
 
 struct MotionModelOptions {
-  PoseFrame frame = PoseFrame::Body;
+  CoordinateFrame frame = CoordinateFrame::Body;
   EigenspaceOptions eigenspace;
   GaussianHmmOptions hmm;
 };
@@ -51,7 +45,7 @@ struct MotionModelOptions {
 struct FittedEigenspace {
   std::vector<std::string> points;
   double fps = 30.0;
-  PoseFrame frame = PoseFrame::Body;
+  CoordinateFrame frame = CoordinateFrame::Body;
   Eigenspace eigenspace;
   std::vector<Eigen::MatrixXd> sequences;
 };
@@ -60,7 +54,7 @@ struct FittedEigenspace {
 /// and projects each clip. All clips must have the same points (in the same order) and rate:
 /// InvalidArgument naming the first clip that differs (or when there are none); Eigenspace::fit's
 /// errors otherwise.
-FittedEigenspace fit_eigenspace(const std::vector<MotionClip>& clips, PoseFrame frame,
+FittedEigenspace fit_eigenspace(const std::vector<MotionClip>& clips, CoordinateFrame frame,
                                 const EigenspaceOptions& options);
 
 /// fit_eigenspace, then the HMM trained on its sequences.

@@ -139,7 +139,7 @@ struct TrackedFrame {
 };
 
 /// Tracks one person. Invariants: the motion model's poses are in the body frame
-/// (PoseFrame::Body) and its points map to body vertices (find_vertex_mapping).
+/// (CoordinateFrame::Body) and its points map to body vertices (find_vertex_mapping).
 class BodyTracker {
  public:
   /// Throws InvalidArgument (bad options, a room-frame model, points with no vertex mapping).
