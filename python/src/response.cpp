@@ -42,28 +42,29 @@ struct ResponseKeywords {
 };
 
 ResponseOptions response_options(const ResponseKeywords& k, ResponseOptions options) {
-  ResponseOverrides o;
-  if (k.decoder) o.decoder = parse_decoder_kind(*k.decoder);
-  o.window = k.window;
-  if (k.window_start) {
-    if (*k.window_start != "prior" && *k.window_start != "middle")
-      throw py::value_error(
-          fmt::format("window_start: 'prior' or 'middle', got '{}'", *k.window_start));
-    o.window_start = *k.window_start == "prior" ? WindowStart::ModelPrior : WindowStart::Middle;
-  }
-  o.latency_cap = k.latency_cap;
-  if (k.synthesis) o.synthesis = parse_synthesis_kind(*k.synthesis);
-  o.neighbours = k.neighbours;
-  o.lag_frames = k.lag_frames;
-  o.within_state = k.within_state;
-  if (k.trellis) o.trellis = parse_trellis_rule(*k.trellis);
-  o.trellis_weight = k.trellis_weight;
+  ResponseOverrideText text;
+  text.decoder = k.decoder;
+  text.window = k.window;
+  text.window_start = k.window_start;
+  text.latency_cap = k.latency_cap;
+  text.synthesis = k.synthesis;
+  text.neighbours = k.neighbours;
+  text.lag_frames = k.lag_frames;
+  text.within_state = k.within_state;
+  text.trellis = k.trellis;
+  text.trellis_weight = k.trellis_weight;
+  text.causal_smoothing = k.causal_smooth;
+  if (py::isinstance<py::str>(k.smooth) && k.smooth.cast<std::string>() != "model")
+    text.smoothing = k.smooth.cast<std::string>();  // "1,2,1", or "none" as on the command line
+  std::vector<std::string> problems;
+  ResponseOverrides o = parse_response_overrides(text, problems);
+  if (!problems.empty()) throw py::value_error(fmt::format("{}", fmt::join(problems, "; ")));
+  // smooth: "model" keeps the recorded weights, None is no smoothing, a sequence is the weights.
   if (k.smooth.is_none()) {
     o.smoothing_weights = std::vector<double>{1.0};
   } else if (!py::isinstance<py::str>(k.smooth)) {
     o.smoothing_weights = k.smooth.cast<std::vector<double>>();
   }
-  o.causal_smoothing = k.causal_smooth;
   return with_overrides(std::move(options), o);
 }
 
@@ -189,7 +190,8 @@ synthesis: "neighbours" (mean of B over the `neighbours` training frames nearest
     pose; lag_frames: compare A's pose that many frames earlier too; within_state: search the
     decoded state's frames only), "trellis" (the thesis) or "blend" (their mean).
 trellis: "dp" (shortest path over training frames) or "thesis"; trellis_weight: dp's smoothness
-    weight w >= 0. smooth: moving-average weights ("model": the model's; None: no smoothing);
+    weight w >= 0. smooth: moving-average weights, a sequence or text as "1,2,3,2,1" ("model": the
+    model's; None or "none": no smoothing);
     causal_smooth: past frames only (no look-ahead).)doc";
 
 }  // namespace

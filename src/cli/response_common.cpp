@@ -244,46 +244,19 @@ void add_response_flags(CLI::App* command, ResponseFlags& flags, bool with_decod
                    "training-frame choice: the thesis's rule, or the shortest path (dp)")
       ->check(CLI::IsMember({"thesis", "dp"}));
   command->add_option("--trellis-weight", flags.trellis_weight, "dp: smoothness weight w ≥ 0");
-  command->add_option("--smooth", flags.smooth,
+  command->add_option("--smooth", flags.smoothing,
                       "moving-average weights, e.g. 1,2,3,2,1 (default); 0 or none: no smoothing");
-  command->add_flag("--causal-smooth", flags.causal_smooth,
+  command->add_flag("--causal-smooth", flags.causal_smoothing,
                     "smooth with past frames only (no look-ahead)");
 }
 
-namespace {
-std::vector<double> parse_weights(const std::string& text, std::vector<std::string>& problems) {
-  if (text == "0" || text == "none") return {1.0};
-  std::vector<double> weights;
-  for (const auto field : text_table::split_fields(text, ',')) {
-    double w = 0.0;
-    if (!text_table::parse_double(field, w)) {
-      problems.push_back(fmt::format("--smooth: '{}' is not a number (in '{}')", field, text));
-      return {1.0};
-    }
-    weights.push_back(w);
-  }
-  return weights;
-}
-}  // namespace
-
 ResponseOptions to_options(const ResponseFlags& flags, ResponseOptions options,
                            std::vector<std::string>& problems) {
-  ResponseOverrides o;
-  if (flags.decoder) o.decoder = parse_decoder_kind(*flags.decoder);
-  o.window = flags.window;
-  if (flags.window_start)
-    o.window_start = *flags.window_start == "prior" ? WindowStart::ModelPrior : WindowStart::Middle;
-  o.latency_cap = flags.latency_cap;
-  if (flags.synthesis) o.synthesis = parse_synthesis_kind(*flags.synthesis);
-  o.neighbours = flags.neighbours;
-  o.lag_frames = flags.lag_frames;
-  o.within_state = flags.within_state;
-  if (flags.trellis) o.trellis = parse_trellis_rule(*flags.trellis);
-  o.trellis_weight = flags.trellis_weight;
-  if (flags.smooth) o.smoothing_weights = parse_weights(*flags.smooth, problems);
-  o.causal_smoothing = flags.causal_smooth;
+  const std::size_t before = problems.size();
+  const ResponseOverrides overrides = parse_response_overrides(flags, problems);
+  if (problems.size() > before) return options;
   try {
-    return with_overrides(std::move(options), o);
+    return with_overrides(std::move(options), overrides);
   } catch (const InvalidArgument& e) {
     problems.emplace_back(e.what());
   }

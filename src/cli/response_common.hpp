@@ -85,22 +85,10 @@ ResponseChoice choose_response_reporting(const std::vector<NamedPair>& pairs,
 /// The chosen configuration's fields for --json (chosen, candidates with inner scores, folds).
 nlohmann::json choice_json(const DualHmm& model);
 
-/// The flags of a response: each one given overrides the model's recorded setting.
-/// `smooth`: weights "1,2,3,2,1", or "0" / "none" for no smoothing.
-struct ResponseFlags {
-  std::optional<std::string> decoder;
-  std::optional<int> window;
-  std::optional<std::string> window_start;
-  std::optional<int> latency_cap;
-  std::optional<std::string> synthesis;
-  std::optional<int> neighbours;
-  std::optional<int> lag_frames;
-  std::optional<bool> within_state;
-  std::optional<std::string> trellis;
-  std::optional<double> trellis_weight;
-  std::optional<std::string> smooth;
-  bool causal_smooth = false;
-};
+/// The flags of a response: each one given overrides the model's recorded setting. They are
+/// the library's spelling of overrides (`smoothing`: --smooth's weights "1,2,3,2,1", or "0" /
+/// "none" for no smoothing).
+using ResponseFlags = ResponseOverrideText;
 /// Adds --window, --window-start, --trellis, --trellis-weight, --smooth, --causal-smooth; when
 /// `with_decoder`, --decoder and --latency-cap; when `with_synthesis`, --synthesis,
 /// --neighbours, --lag-frames and --within-state (a command that trains takes the training

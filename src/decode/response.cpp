@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "duet/io/error.hpp"
+#include "duet/io/text_table.hpp"
 
 namespace duet {
 
@@ -57,7 +58,7 @@ std::string to_string(SynthesisKind kind) {
 nlohmann::json to_json(const ResponseOptions& o) {
   return {{"decoder", to_string(o.decoder.kind)},
           {"window", o.decoder.window},
-          {"window_start", o.decoder.window_start == WindowStart::Middle ? "middle" : "prior"},
+          {"window_start", to_string(o.decoder.window_start)},
           {"latency_cap", o.decoder.latency_cap ? nlohmann::json(*o.decoder.latency_cap)
                                                 : nlohmann::json(nullptr)},
           {"synthesis", to_string(o.synthesis)},
@@ -112,15 +113,54 @@ ResponseOptions response_options_from_json(const nlohmann::json& j, const std::s
     field(sm, "causal", o.smoothing.causal, "smoothing.");
     field(j, "reconstruct_reduced", o.reconstruct_reduced, "");
     o.decoder.kind = parse_decoder_kind(decoder);
-    if (start != "prior" && start != "middle")
-      throw InvalidArgument(fmt::format("window_start '{}' is not prior or middle", start));
-    o.decoder.window_start = start == "middle" ? WindowStart::Middle : WindowStart::ModelPrior;
+    o.decoder.window_start = parse_window_start(start);
     o.synthesis = parse_synthesis_kind(synthesis);
     o.trellis.rule = parse_trellis_rule(rule);
     validate(o);
   } catch (const InvalidArgument& e) {
     throw ParseError(source, {}, fmt::format("valid response settings ({})", e.what()));
   }
+  return o;
+}
+
+std::vector<double> parse_smoothing_weights(const std::string& text) {
+  if (text == "0" || text == "none") return {1.0};
+  std::vector<double> weights;
+  for (const auto field : text_table::split_fields(text, ',')) {
+    double w = 0.0;
+    if (!text_table::parse_double(field, w))
+      throw InvalidArgument(
+          fmt::format("smoothing weight '{}' is not a number (in '{}')", field, text));
+    weights.push_back(w);
+  }
+  return weights;
+}
+
+ResponseOverrides parse_response_overrides(const ResponseOverrideText& text,
+                                           std::vector<std::string>& problems) {
+  ResponseOverrides o;
+  // Each name is parsed on its own, so that one wrong name does not hide another.
+  auto parse = [&](const char* key, const std::optional<std::string>& name, auto parser,
+                   auto& target) {
+    if (!name) return;
+    try {
+      target = parser(*name);
+    } catch (const InvalidArgument& e) {
+      problems.push_back(fmt::format("{}: {}", key, e.what()));
+    }
+  };
+  parse("decoder", text.decoder, parse_decoder_kind, o.decoder);
+  parse("window start", text.window_start, parse_window_start, o.window_start);
+  parse("synthesis", text.synthesis, parse_synthesis_kind, o.synthesis);
+  parse("trellis", text.trellis, parse_trellis_rule, o.trellis);
+  parse("smoothing", text.smoothing, parse_smoothing_weights, o.smoothing_weights);
+  o.window = text.window;
+  o.latency_cap = text.latency_cap;
+  o.neighbours = text.neighbours;
+  o.lag_frames = text.lag_frames;
+  o.within_state = text.within_state;
+  o.trellis_weight = text.trellis_weight;
+  o.causal_smoothing = text.causal_smoothing;
   return o;
 }
 

@@ -20,6 +20,16 @@ DecoderKind parse_decoder_kind(const std::string& name) {
       fmt::format("unknown decoder '{}': expected standard, windowed or online", name));
 }
 
+WindowStart parse_window_start(const std::string& name) {
+  if (name == "middle") return WindowStart::Middle;
+  if (name == "prior") return WindowStart::ModelPrior;
+  throw InvalidArgument(fmt::format("unknown window start '{}': expected prior or middle", name));
+}
+
+std::string to_string(WindowStart start) {
+  return start == WindowStart::Middle ? "middle" : "prior";
+}
+
 std::string to_string(DecoderKind kind) {
   switch (kind) {
     case DecoderKind::Standard:

@@ -283,6 +283,40 @@ TEST(ResponseOverrides, ChangeOnlyWhatIsGiven) {
   }
 }
 
+TEST(ResponseChoice, OverridesAreParsedFromTheirSpellingWithEveryBadNameListed) {
+  ResponseOverrideText text;
+  text.decoder = "windowed";
+  text.window_start = "middle";
+  text.synthesis = "trellis";
+  text.trellis = "thesis";
+  text.smoothing = "1, 2,1";
+  text.window = 7;
+  std::vector<std::string> problems;
+  const ResponseOverrides o = parse_response_overrides(text, problems);
+  EXPECT_TRUE(problems.empty());
+  EXPECT_EQ(o.decoder, DecoderKind::Windowed);
+  EXPECT_EQ(o.window_start, WindowStart::Middle);
+  EXPECT_EQ(o.synthesis, SynthesisKind::Trellis);
+  EXPECT_EQ(o.trellis, TrellisRule::Thesis);
+  EXPECT_EQ(o.smoothing_weights, (std::vector<double>{1.0, 2.0, 1.0}));
+  EXPECT_EQ(o.window, 7);
+  EXPECT_FALSE(o.neighbours.has_value());
+  text = {};
+  text.smoothing = "none";
+  EXPECT_EQ(parse_response_overrides(text, problems).smoothing_weights, std::vector<double>{1.0});
+  text = {};
+  text.decoder = "viterbi";
+  text.window_start = "first";
+  text.smoothing = "1,x";
+  parse_response_overrides(text, problems);
+  ASSERT_EQ(problems.size(), 3u);
+  EXPECT_NE(problems[0].find("viterbi"), std::string::npos) << problems[0];
+  EXPECT_NE(problems[1].find("first"), std::string::npos) << problems[1];
+  EXPECT_NE(problems[2].find("'x'"), std::string::npos) << problems[2];
+  EXPECT_EQ(parse_window_start(to_string(WindowStart::Middle)), WindowStart::Middle);
+  EXPECT_EQ(parse_window_start(to_string(WindowStart::ModelPrior)), WindowStart::ModelPrior);
+}
+
 TEST(ResponseChoice, BadOptionsAreListedTogether) {
   ResponseChoiceOptions o;
   o.states = {0};

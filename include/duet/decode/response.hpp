@@ -79,6 +79,32 @@ struct ResponseOverrides {
   std::optional<std::vector<double>> smoothing_weights;
   bool causal_smoothing = false;
 };
+/// A response's overrides as a user spells them — the command line's flags and the Python
+/// module's keywords both fill this, and parse_response_overrides turns it into overrides: kinds
+/// by name (parse_decoder_kind, parse_window_start, parse_synthesis_kind, parse_trellis_rule),
+/// smoothing weights as text (parse_smoothing_weights). Unset: kept.
+struct ResponseOverrideText {
+  std::optional<std::string> decoder;
+  std::optional<int> window;
+  std::optional<std::string> window_start;
+  std::optional<int> latency_cap;
+  std::optional<std::string> synthesis;
+  std::optional<int> neighbours;
+  std::optional<int> lag_frames;
+  std::optional<bool> within_state;
+  std::optional<std::string> trellis;
+  std::optional<double> trellis_weight;
+  std::optional<std::string> smoothing;
+  bool causal_smoothing = false;
+};
+/// "1,2,3,2,1" → those weights; "0" or "none" → {1} (no smoothing). InvalidArgument for a field
+/// that is not a number.
+std::vector<double> parse_smoothing_weights(const std::string& text);
+/// The overrides `text` spells; every name that is wrong is appended to `problems` (the values
+/// themselves are checked by with_overrides).
+ResponseOverrides parse_response_overrides(const ResponseOverrideText& text,
+                                           std::vector<std::string>& problems);
+
 /// `base` with every override given applied, then validated (InvalidArgument listing every
 /// problem). The command line and the Python module both answer through it.
 ResponseOptions with_overrides(ResponseOptions base, const ResponseOverrides& overrides);

@@ -31,6 +31,9 @@ std::string to_string(DecoderKind kind);
 /// (thesis eq. 6.3.9; 0-based (n − 1) / 2), which is then frame 0's state. ModelPrior: frame 0's
 /// state is the first of the best path over frames 0 … T−1 under the model's π.
 enum class WindowStart { Middle, ModelPrior };
+/// "middle" | "prior"; InvalidArgument otherwise.
+WindowStart parse_window_start(const std::string& name);
+std::string to_string(WindowStart start);
 
 /// Options of every decoder; each uses the fields of its kind. `window` is the thesis's T (≥ 2):
 /// the state of frame k comes from the Viterbi path over frames k−1 … k+T−2 with π one-hot on
