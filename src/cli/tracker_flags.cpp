@@ -48,6 +48,11 @@ void add_tracker_flags(CLI::App* command, TrackerFlags& flags) {
                   "point in depth, on the floor; 0 = off (default {}; {} suits clean silhouettes)",
                   t.foot_weight, BodyTrackerOptions::kCleanSilhouetteFootWeight));
   command->add_option(
+      "--velocity-gain", t.ground_velocity_gain,
+      fmt::format("share of the person's recent ground step each frame starts from (constant "
+                  "velocity: 1; default {} = off)",
+                  t.ground_velocity_gain));
+  command->add_option(
       "--scale-sigma", t.sigma_scale,
       fmt::format("diffusion of the person's size (x the model's) per frame, 0 = hold the start's "
                   "(default {})",
@@ -79,7 +84,8 @@ void check_tracker_flags(const TrackerFlags& flags, std::string& problems) {
        {std::pair{"--edge-weight", t.edge_weight}, std::pair{"--region-weight", t.region_weight},
         std::pair{"--coverage-weight", t.coverage_weight},
         std::pair{"--prior-weight", t.prior_weight}, std::pair{"--ground-weight", t.ground_weight},
-        std::pair{"--scale-sigma", t.sigma_scale}, std::pair{"--foot-weight", t.foot_weight}}) {
+        std::pair{"--scale-sigma", t.sigma_scale}, std::pair{"--foot-weight", t.foot_weight},
+        std::pair{"--velocity-gain", t.ground_velocity_gain}}) {
     if (!(value >= 0.0) || !std::isfinite(value))
       problems += fmt::format("; {} must be finite and ≥ 0, got {}", flag, value);
   }

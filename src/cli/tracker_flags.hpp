@@ -22,7 +22,8 @@ struct TrackerFlags {
 };
 
 /// --layers, --particles, --threads, --seed, and --edge-weight, --region-weight,
-/// --coverage-weight, --prior-weight, --prior-pull, --ground-weight, --foot-weight, --scale-sigma,
+/// --coverage-weight, --prior-weight, --prior-pull, --ground-weight, --foot-weight,
+/// --velocity-gain, --scale-sigma,
 /// --survival-rate.
 void add_tracker_flags(CLI::App* command, TrackerFlags& flags);
 /// Appends "; …" for every setting out of range.

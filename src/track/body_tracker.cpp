@@ -121,7 +121,9 @@ void BodyTrackerOptions::validate() const {
         std::pair{"ground sigma", sigma_ground_mm}, std::pair{"height sigma", sigma_height_mm},
         std::pair{"heading sigma", sigma_heading_rad}, std::pair{"scale sigma", sigma_scale},
         std::pair{"coefficient sigma", sigma_coefficients},
-        std::pair{"ground weight", ground_weight}, std::pair{"foot weight", foot_weight}}) {
+        std::pair{"ground weight", ground_weight}, std::pair{"foot weight", foot_weight},
+        std::pair{"ground velocity gain", ground_velocity_gain},
+        std::pair{"maximum ground speed", max_ground_speed_mm_s}}) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
       problems += fmt::format("; {} must be finite and ≥ 0, got {}", name, value);
     }
@@ -239,6 +241,7 @@ class BodyTracker::Model final : public ParticleModel {
   }
 
   void set_observation(const TrackingObservation* observation) { observation_ = observation; }
+  void set_drift(const Eigen::Vector2d& drift_mm) { drift_mm_ = drift_mm; }
 
   double energy(const Particle& particle) const override {
     return tracker_.energy_of(to_state(particle), *observation_,
@@ -247,6 +250,8 @@ class BodyTracker::Model final : public ParticleModel {
 
   void predict(Particle& particle, std::mt19937_64& rng) const override {
     const BodyTrackerOptions& o = tracker_.options_;
+    particle.x[0] += drift_mm_.x();
+    particle.x[1] += drift_mm_.y();
     if (!o.use_hmm_prior) return;
     const auto& emission = tracker_.model_.hmm.emission();
     if (particle.label < 0) {
@@ -302,6 +307,7 @@ class BodyTracker::Model final : public ParticleModel {
  private:
   const BodyTracker& tracker_;
   const TrackingObservation* observation_ = nullptr;
+  Eigen::Vector2d drift_mm_ = Eigen::Vector2d::Zero();  // this frame's predicted ground step
   Eigen::MatrixXd cumulative_transition_;
 };
 
@@ -571,6 +577,8 @@ void BodyTracker::initialise(const BodyState& start) {
     spread[kStateHeader + i] = options_.sigma_coefficients * std::sqrt(std::max(lambda[i], 0.0));
   }
   filter_.initialise(particle, spread);
+  last_ground_mm_ = Eigen::Vector2d(start.x_mm, start.z_mm);
+  ground_step_mm_.setZero();
   BodyVertexMatrix vertices;
   vertices_into(start, vertices);
   foot_height_mm_ = lowest_foot_mm(vertices);
@@ -722,11 +730,19 @@ TrackedFrame BodyTracker::track(const TrackingObservation& observation) {
   for (Eigen::Index i = 0; i < model_.eigenspace.dims(); ++i) {
     sigma[kStateHeader + i] = options_.sigma_coefficients * std::sqrt(std::max(lambda[i], 0.0));
   }
+  particle_model_->set_drift(options_.ground_velocity_gain * ground_step_mm_);
   TrackedFrame frame;
   const Particle estimate = filter_.step(*particle_model_, sigma, &frame.report);
   particle_model_->set_observation(nullptr);
   frame_foot_.reset();
   frame.state = to_state(estimate);
+  const Eigen::Vector2d ground(frame.state.x_mm, frame.state.z_mm);
+  if (last_ground_mm_) {
+    ground_step_mm_ = 0.5 * (ground_step_mm_ + (ground - *last_ground_mm_));
+    const double longest = options_.max_ground_speed_mm_s / model_.fps;
+    if (ground_step_mm_.norm() > longest) ground_step_mm_ *= longest / ground_step_mm_.norm();
+  }
+  last_ground_mm_ = ground;
   frame.pose_mm = world_pose(frame.state);
   frame.vertices_mm = world_vertices(frame.state);
   return frame;

@@ -117,6 +117,14 @@ struct BodyTrackerOptions {
   double foot_scale_mm = 100.0;   ///< Huber's δ
   double foot_cap_mm = 500.0;     ///< |Δ| beyond this costs as much as this
   double sigma_ground_mm = 60.0;  ///< diffusion at the first layer
+  /// (beyond the thesis) Constant-velocity prediction of the ground position: before each
+  /// frame's search every particle moves by this gain times the person's recent ground step
+  /// (the mean of the last estimates' steps, halved each frame: v ← (v + step) / 2), at most
+  /// max_ground_speed_mm_s / the model's fps. The thesis's dynamics are the HMM prior on the
+  /// pose alone, so a walker's 190 mm a frame at 7 frames/s is left to the diffusion
+  /// (sigma_ground_mm). 0 switches it off; 1 is a full constant-velocity step.
+  double ground_velocity_gain = 0.0;
+  double max_ground_speed_mm_s = 3000.0;
   double sigma_height_mm = 10.0;
   double sigma_heading_rad = 0.15;
   /// (beyond SPEC) Diffusion of the size at the first layer. A person's size does not change,
@@ -220,7 +228,9 @@ class BodyTracker {
   // Undistorted pixel → floor point (x, z): the inverse of K [r1 r3 t]; empty when the camera
   // centre lies on the floor plane.
   std::optional<Eigen::Matrix3d> floor_from_pixel_;
-  std::optional<FootReference> frame_foot_;  // this frame's, while track() runs
+  std::optional<FootReference> frame_foot_;        // this frame's, while track() runs
+  std::optional<Eigen::Vector2d> last_ground_mm_;  // the previous frame's estimate (x, z)
+  Eigen::Vector2d ground_step_mm_ = Eigen::Vector2d::Zero();  // recent step a frame (x, z)
 };
 
 /// Huber's ρ on Δ / scale (u² for |u| ≤ 1, 2|u| − 1 beyond), held at its value at `cap_mm`
