@@ -44,6 +44,38 @@ LoadedMotion read_motion_reporting(const std::filesystem::path& path,
   return loaded;
 }
 
+std::string with_flag_names(
+    std::string message,
+    std::initializer_list<std::pair<std::string_view, std::string_view>> names) {
+  std::string out;
+  std::size_t start = 0;
+  while (start <= message.size()) {
+    std::size_t end = message.find("; ", start);
+    if (end == std::string::npos) end = message.size();
+    std::string problem = message.substr(start, end - start);
+    // The options' prefix: "response choice: ", "invalid HMM training options: ".
+    if (const std::size_t colon = problem.find(": "); colon != std::string::npos) {
+      for (const auto& [field, flag] : names) {
+        if (problem.compare(colon + 2, field.size(), field) == 0 &&
+            problem.compare(colon + 2 + field.size(), 6, " must ") == 0) {
+          problem = problem.substr(colon + 2);
+          break;
+        }
+      }
+    }
+    for (const auto& [field, flag] : names) {
+      if (problem.compare(0, field.size(), field) == 0 &&
+          problem.compare(field.size(), 6, " must ") == 0) {
+        problem = std::string(flag) + problem.substr(field.size());
+        break;
+      }
+    }
+    out += (out.empty() ? "" : "; ") + problem;
+    start = end + 2;
+  }
+  return out;
+}
+
 void print_json(const nlohmann::json& value) { std::cout << value.dump(2) << std::endl; }
 
 ClipPreparationOptions FirstFrameFlags::to_options(std::optional<double> fps,

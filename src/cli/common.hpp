@@ -5,10 +5,13 @@
 #include <CLI/CLI.hpp>
 #include <array>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "duet/body/body_model.hpp"
@@ -52,6 +55,13 @@ void warn_preparation(const PreparedClip& prepared);
 /// Whether `path` names a video file by its extension (.mp4, .avi, .mkv, .mov; any case).
 bool is_video_path(const std::filesystem::path& path);
 
+/// A library option's problem told with the flag's name: every `field` of `names` that starts a
+/// problem ("states must be ≥ 1, got 0" → "--states must be ≥ 1, got 0") is replaced by its
+/// flag, and the options' own prefix ("response choice: ") dropped. The library owns the
+/// checks; the command line adds only the names users typed.
+std::string with_flag_names(
+    std::string message,
+    std::initializer_list<std::pair<std::string_view, std::string_view>> names);
 void print_json(const nlohmann::json& value);
 void warn(const std::string& message);  ///< "duet: warning: …" on standard error
 /// A VideoFileWriter for `path`, with a warning when no MP4 codec opened and the video went to

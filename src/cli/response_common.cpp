@@ -147,27 +147,6 @@ void add_dual_train_flags(CLI::App* command, DualTrainFlags& flags) {
 
 ResponseChoiceOptions to_choice_options(const DualTrainFlags& flags,
                                         std::vector<std::string>& problems) {
-  if (flags.states && *flags.states < 1)
-    problems.push_back(fmt::format("--states must be ≥ 1, got {}", *flags.states));
-  if (flags.energy && !(*flags.energy > 0.0 && *flags.energy <= 1.0))
-    problems.push_back(fmt::format("--energy must be in (0, 1], got {}", *flags.energy));
-  if (flags.dims && *flags.dims < 1)
-    problems.push_back(fmt::format("--dims must be ≥ 1, got {}", *flags.dims));
-  if (flags.iterations < 1)
-    problems.push_back(fmt::format("--iterations must be ≥ 1, got {}", flags.iterations));
-  if (flags.heading_frames && *flags.heading_frames < 1)
-    problems.push_back(fmt::format("--heading-frames must be ≥ 1, got {}", *flags.heading_frames));
-  if (!(flags.transition_floor >= 0.0 && flags.transition_floor < 1.0))
-    problems.push_back(
-        fmt::format("--transition-floor must be in [0, 1), got {}", flags.transition_floor));
-  if (!(flags.tolerance >= 0.0))
-    problems.push_back(fmt::format("--tol must be ≥ 0, got {}", flags.tolerance));
-  if (flags.neighbours && *flags.neighbours < 1)
-    problems.push_back(fmt::format("--neighbours must be ≥ 1, got {}", *flags.neighbours));
-  if (flags.lag_seconds && !(std::isfinite(*flags.lag_seconds) && *flags.lag_seconds >= 0.0))
-    problems.push_back(fmt::format("--lag must be finite and ≥ 0, got {}", *flags.lag_seconds));
-  if (flags.threads < 0)
-    problems.push_back(fmt::format("--threads must be ≥ 0, got {}", flags.threads));
   if (!problems.empty()) return ResponseChoiceOptions{};
   ResponseChoiceRequest r;
   r.states = flags.states;
@@ -190,7 +169,16 @@ ResponseChoiceOptions to_choice_options(const DualTrainFlags& flags,
   try {
     return to_choice_options(r);
   } catch (const InvalidArgument& e) {
-    problems.emplace_back(e.what());
+    problems.push_back(with_flag_names(e.what(), {{"states", "--states"},
+                                                  {"heading_frames", "--heading-frames"},
+                                                  {"dims", "--dims"},
+                                                  {"energy", "--energy"},
+                                                  {"neighbour counts", "--neighbours"},
+                                                  {"lags", "--lag"},
+                                                  {"threads", "--threads"},
+                                                  {"max_iterations", "--iterations"},
+                                                  {"tolerance", "--tol"},
+                                                  {"transition_floor", "--transition-floor"}}));
     return ResponseChoiceOptions{};
   }
 }

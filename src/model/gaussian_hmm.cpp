@@ -30,25 +30,27 @@ void throw_problems(const std::string& what, const std::vector<std::string>& pro
 
 std::vector<std::string> problems_of(const BaumWelchOptions& o) {
   std::vector<std::string> p;
-  if (o.max_iterations < 0) p.push_back(fmt::format("max_iterations {} < 0", o.max_iterations));
-  if (!(o.tolerance >= 0.0)) p.push_back(fmt::format("tolerance {} is not ≥ 0", o.tolerance));
-  if (o.threads < 0) p.push_back(fmt::format("threads {} < 0", o.threads));
+  if (o.max_iterations < 0)
+    p.push_back(fmt::format("max_iterations must be ≥ 0, got {}", o.max_iterations));
+  if (!(o.tolerance >= 0.0)) p.push_back(fmt::format("tolerance must be ≥ 0, got {}", o.tolerance));
+  if (o.threads < 0) p.push_back(fmt::format("threads must be ≥ 0, got {}", o.threads));
   if (!(o.transition_floor >= 0.0 && o.transition_floor < 1.0)) {
-    p.push_back(fmt::format("transition_floor {} is not in [0, 1)", o.transition_floor));
+    p.push_back(fmt::format("transition_floor must be in [0, 1), got {}", o.transition_floor));
   }
   if (!(o.refit.floor.eigenvalue_floor >= 0.0)) {
-    p.push_back(
-        fmt::format("covariance eigenvalue_floor {} is not ≥ 0", o.refit.floor.eigenvalue_floor));
+    p.push_back(fmt::format("covariance eigenvalue_floor must be ≥ 0, got {}",
+                            o.refit.floor.eigenvalue_floor));
   }
   if (!(o.refit.floor.relative_floor >= 0.0)) {
     p.push_back(
-        fmt::format("covariance relative_floor {} is not ≥ 0", o.refit.floor.relative_floor));
+        fmt::format("covariance relative_floor must be ≥ 0, got {}", o.refit.floor.relative_floor));
   }
   if (o.refit.floor.eigenvalue_floor <= 0.0 && o.refit.floor.relative_floor <= 0.0) {
     p.push_back("covariance floor is zero: covariances could become singular");
   }
   if (!(o.refit.min_state_occupancy >= 0.0)) {
-    p.push_back(fmt::format("min_state_occupancy {} is not ≥ 0", o.refit.min_state_occupancy));
+    p.push_back(
+        fmt::format("min_state_occupancy must be ≥ 0, got {}", o.refit.min_state_occupancy));
   }
   return p;
 }
@@ -138,9 +140,10 @@ void validate(const BaumWelchOptions& options) {
 
 void validate(const GaussianHmmOptions& options) {
   std::vector<std::string> p;
-  if (options.states < 1) p.push_back(fmt::format("states {} < 1", options.states));
+  if (options.states < 1) p.push_back(fmt::format("states must be ≥ 1, got {}", options.states));
   if (options.initialisation_iterations < 1) {
-    p.push_back(fmt::format("initialisation_iterations {} < 1", options.initialisation_iterations));
+    p.push_back(fmt::format("initialisation_iterations must be ≥ 1, got {}",
+                            options.initialisation_iterations));
   }
   const std::vector<std::string> more = problems_of(options.baum_welch);
   p.insert(p.end(), more.begin(), more.end());
