@@ -1,5 +1,5 @@
 // Decode + synthesise per frame at thesis size (60 states, 7 dims, 1600 training frames) for each
-// decoder (issue #4 target ≤ 50 µs/frame), beside a naive windowed Viterbi that recomputes every
+// decoder (target ≤ 50 µs/frame), beside a naive windowed Viterbi that recomputes every
 // window from scratch with the textbook per-element loops.
 #include <benchmark/benchmark.h>
 

@@ -1,4 +1,4 @@
-// Baum–Welch per iteration and Viterbi at three sizes (issue #3 "Speed"), each beside a
+// Baum–Welch per iteration and Viterbi at three sizes (docs/model.md §Speed), each beside a
 // straightforward textbook baseline (per-element log-space loops) measured in the same run:
 //   thesis:      1600 frames in 7 sequences, 7 dims, 60 states, full covariance
 //   corpus:      100 sequences × 1000 frames, 7 dims, 60 states, full (1 and 2 threads)

@@ -1,4 +1,4 @@
-// Rendering benchmarks (issues #5, #6): the tracker's hot path sample_points() against the
+// Rendering benchmarks: the tracker's hot path sample_points() against the
 // straightforward baseline (render the whole silhouette mask, collect its pixels and its
 // boundary), the silhouette and shaded renderers at 320×240 and 768×576, and one composite
 // frame against whole-image OpenCV operations.
@@ -117,7 +117,7 @@ void BM_RenderShaded(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderShaded)->Arg(320)->Arg(768)->Unit(benchmark::kMillisecond);
 
-// Compositing (issue #6, SPEC §7 and §10): one composite frame — shadow, shaded character,
+// Compositing (docs/render.md §Compositing): one composite frame — shadow, shaded character,
 // occlusion by a nearer tracked person with a silhouette — at 320×240 and 640×480, reusing one
 // CompositeLayers as the live loop does, against the 33 ms frame budget; and the straightforward
 // baseline in the same binary: a fresh shade() of the character, a fresh cast() of the person
@@ -131,7 +131,7 @@ struct Scene {
 };
 
 Scene make_scene(int width) {
-  // One thread, as the live loop's budget is one core (SPEC §10); OpenCV's own thread pool
+  // One thread, as the live loop's budget is one core (docs/pipeline.md); OpenCV's own thread pool
   // would otherwise spread the whole-image operations over every core.
   cv::setNumThreads(1);
   Scene s;

@@ -1,5 +1,6 @@
-// Grey-scale erosion (SPEC §8 "Peaks"): van Herk / Gil–Werman O(n) against the straightforward
-// O(n L) running minimum, over curve lengths and element lengths; and the whole top-hat.
+// Grey-scale erosion (thesis §7.2, the top-hat): van Herk / Gil–Werman O(n) against the
+// straightforward O(n L) running minimum, over curve lengths and element lengths; and the whole
+// top-hat.
 #include <benchmark/benchmark.h>
 
 #include <random>

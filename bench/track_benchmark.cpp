@@ -1,4 +1,4 @@
-// Tracking benchmarks (SPEC §5): one likelihood evaluation (BodyTracker::energy, the
+// Tracking benchmarks (docs/track.md): one likelihood evaluation (BodyTracker::energy, the
 // sampled edge + region terms, with and without the foot term) against the straightforward
 // baseline (render the whole silhouette mask with BodyRenderer::silhouette and compare every
 // pixel with the observation), one frame's observation with and without the foot pixel, and

@@ -1,4 +1,4 @@
-# Front-end bundles (SPEC §10, issue #6): the three.js viewer and the Vega-Lite report charts come
+# Front-end bundles (docs/cli.md §Pages): the three.js viewer and the Vega-Lite report charts come
 # from the npm registry at the versions web/package-lock.json pins, are bundled with esbuild at
 # build time, and are linked into the duet binary, so a page duet writes is one self-contained
 # file that needs no network when it is opened.

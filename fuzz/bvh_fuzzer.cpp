@@ -1,4 +1,4 @@
-// libFuzzer target for the BVH reader (issue #2 "Bad input"): any bytes must give a motion or a
+// libFuzzer target for the BVH reader (docs/io.md: bad input): any bytes must give a motion or a
 // duet::Error, never a crash, hang or read past the end. What parses must also survive FK and
 // the writer, and the written text must parse back to the same hierarchy.
 #include <cstddef>

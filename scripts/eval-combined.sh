@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Normal vs combined HMM on held-out motion (issue #7, SPEC §8 "Comparison", thesis Figs.
+# Normal vs combined HMM on held-out motion (thesis §7.5, Figs.
 # 7.12–7.23). CMU handshake: the splits come from `duet split` on the pair 18_01/19_01 (a dual
 # model of the pair, its standard-minus-windowed error curve), the combined HMM is trained on one
 # person and held-out log-likelihood and tracking error (synthetic frames, every frame, 10 × 256,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Leave-one-pair-out evaluation of the character's response (issue #4, SPEC §6 "Accuracy"):
+# Leave-one-pair-out evaluation of the character's response (thesis §6.6; docs/decode.md):
 # hhi shaking and waving (pairs 0–4), rocket and parachute (pairs 1–4), each pair of people held
 # out in turn, and the CMU squats 22_14/23_14 trained on their first half and tested on the
 # second; for several model configurations (below) and for `--select`, which chooses frame,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole tracking chain on real footage (issue #5): PETS 2009 S2.L1 View_001 (vtest.avi) with
+# The whole tracking chain on real footage: PETS 2009 S2.L1 View_001 (vtest.avi) with
 # its Tsai calibration — Horprasert background from a temporal median, silhouettes, the annealed
 # particle filter on the pedestrian standing left of the lamp post (--roi), an overlay video.
 # Nothing it writes is committed. Usage: scripts/track-vtest.sh [BUILD_DIR] [OUT_DIR]

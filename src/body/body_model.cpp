@@ -1,8 +1,8 @@
 // The body model's tables and the vertex computation.
 //
-// Segments. SPEC §3 lists head, upper torso, lower torso, shoulder line, hip line and six per
-// side — seventeen — while the thesis (§4.3) and the header say sixteen. The hip line is the
-// one left out: the lower-torso cone, whose pelvis radius (165 mm) exceeds the hip joints'
+// Segments. A list of head, upper torso, lower torso, shoulder line, hip line and six per side
+// makes seventeen, while the thesis (§4.3, Fig. 4.5) and the header say sixteen. The hip line is
+// the one left out: the lower-torso cone, whose pelvis radius (165 mm) exceeds the hip joints'
 // half-spacing (≈ 90–100 mm), already covers it, whereas the shoulders (≈ 180 mm out) need
 // their own segment to join the arms to the trunk.
 //

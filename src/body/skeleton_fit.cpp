@@ -1,5 +1,6 @@
-// Inverse kinematics onto a skeleton (SPEC §7, issue #6): per frame, Levenberg–Marquardt (Eigen's
-// unsupported MINPACK port) over every channel, with an analytic Jacobian.
+// Inverse kinematics onto a skeleton (docs/body.md §Inverse kinematics): per frame,
+// Levenberg–Marquardt (Eigen's unsupported MINPACK port) over every channel, with an analytic
+// Jacobian.
 //
 // Why analytic: the derivative of a point with respect to a rotation channel is ω × (p − joint)
 // and with respect to a translation channel the channel's world direction, both read off the one

@@ -1,5 +1,5 @@
 // `duet calibrate --images IMG… --board 9x6 --square MM --out cam.json [--json]`: Zhang's method
-// on chessboard images (SPEC §5, issue #5); writes a camera file with the first view's extrinsics.
+// on chessboard images (thesis §5.3.2); writes a camera file with the first view's extrinsics.
 #include <fmt/format.h>
 
 #include <regex>

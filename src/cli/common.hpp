@@ -76,7 +76,7 @@ class ProgressBar {
   bool finished_ = false;
 };
 
-/// `--body-size FILE | --height MM`: the cone radii of the body model (SPEC §3), shared by the
+/// `--body-size FILE | --height MM`: the cone radii of the body model (docs/body.md), shared by the
 /// commands that render bodies.
 struct BodySizeFlags {
   std::string file;
@@ -108,7 +108,7 @@ bool parse_number_list(const std::string& text, std::size_t count, std::vector<d
 bool parse_triple(const std::string& text, std::array<double, 3>& values);
 
 /// Parses a comma-separated list of integers such as `--split 46,97,133` or
-/// `--states-per-part 15,11,19` (SPEC §8). Every field must be a whole integer ≥ `min_value`.
+/// `--states-per-part 15,11,19` (thesis §7.5). Every field must be a whole integer ≥ `min_value`.
 /// Throws InvalidArgument naming `option`, the bad field and what was expected; an empty text
 /// or an empty field is an error too.
 std::vector<long> parse_integer_list(const std::string& text, const std::string& option,

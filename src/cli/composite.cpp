@@ -1,6 +1,6 @@
 // `duet composite --video V --camera cam.json --character B_FILE [--person A_FILE [--silhouettes
 // DIR]] --out VIDEO …`: the character's body model drawn into the footage with a light, a soft
-// ground shadow, and occlusion by the tracked real person (SPEC §7, issue #6; the Compositor).
+// ground shadow, and occlusion by the tracked real person (thesis §6.4; the Compositor).
 //
 // B_FILE and A_FILE are any motion file with a built-in body mapping (the pose CSV of the 20 body
 // vertices that `duet track` and `duet respond` write, CMU BVH/ASF, hhi), in the camera's world

@@ -1,5 +1,5 @@
 // `duet convert IN OUT [--unit U] [--fps F] [--drop-first N] [--normalise]`: any reader to any
-// writer (issue #2). Keeps the source rate and every frame unless told otherwise. BVH → BVH keeps
+// writer. Keeps the source rate and every frame unless told otherwise. BVH → BVH keeps
 // the skeleton and channels; other outputs are point sets (pose CSV, TRC) in millimetres.
 #include <fmt/format.h>
 

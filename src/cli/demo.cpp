@@ -1,5 +1,5 @@
-// `duet demo [--scene pull|squats] [--quick] [--out DIR]` (SPEC §10): the whole system on the
-// data in DUET_DATA, with no other arguments. A scene is a plan (DemoPlan): which CMU pair the
+// `duet demo [--scene pull|squats] [--quick] [--out DIR]` (docs/cli.md §Demo): the whole system on
+// the data in DUET_DATA, with no other arguments. A scene is a plan (DemoPlan): which CMU pair the
 // response model learns from, which held-out pair it is tested on, and what the tracking HMM
 // learns. For the chosen scene the demo
 //   1. trains the tracking HMM (body frame) on the handshake trials and the training pair, and

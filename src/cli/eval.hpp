@@ -1,4 +1,4 @@
-// The `duet eval` parent subcommand, shared by `eval respond` (issue #4) and the evaluations
+// The `duet eval` parent subcommand, shared by `eval respond` and the evaluations
 // of other stages (`eval track`, `eval combined`): each adds its own child to the one parent
 // this returns.
 #pragma once

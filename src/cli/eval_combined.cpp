@@ -1,6 +1,6 @@
 // `duet eval combined --train FILE… --test FILE… --split F1,F2,…`: on the same held-out frames,
 // the normal HMM (one model on all the training data, the same total number of states) against
-// the combined HMM (SPEC §8 "Comparison", thesis §7.5, Figs. 7.12–7.23): held-out
+// the combined HMM (thesis §7.5, Figs. 7.12–7.23): held-out
 // log-likelihood per frame, and the tracking error per frame (mm, mean over the 20 body
 // vertices) on synthetic frames of each held-out file tracked with either model as the prior —
 // the same camera, particles and seed for both, from the true first frame (evaluate_tracking,
@@ -337,7 +337,7 @@ void setup(CLI::App& root) {
   auto* command = eval_command(root)->add_subcommand(
       "combined",
       "Normal vs combined HMM on held-out motion: log-likelihood and tracking error per frame "
-      "(SPEC §8)");
+      "(thesis §7.5)");
   command->add_option("--train", args->train, "training motion files of one person")->required();
   command->add_option("--test", args->test, "held-out motion files")->required();
   command->add_option("--split", args->split, "split frames F1,F2,… of the training files")

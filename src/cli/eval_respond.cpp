@@ -1,6 +1,6 @@
 // `duet eval respond`: trains a dual model on some pairs, generates B for held-out pairs with
 // every decoder, and reports the per-frame errors (mm) beside the two baselines, with error
-// curves as CSV and PNG (issue #4, SPEC §6 "Accuracy", thesis Figs. 6.11–6.19).
+// curves as CSV and PNG (thesis §6.6, Figs. 6.11–6.19).
 #include <fmt/format.h>
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // `duet eval track --motion FILE… --model HMM [--conditions standard|own] [--start auto|truth]
-// …`: the tracker on synthetic frames of held-out motion (SPEC §5 "Synthetic frames", thesis
+// …`: the tracker on synthetic frames of held-out motion (thesis
 // §5.3.6, Figs. 5.8–5.10). Each motion is rendered, under every condition of the table
 // (standard_tracking_conditions: bodies that are not the tracker's, several views, noise; the
 // tracker's own body is one row), with exact ray-cast silhouettes and shaded frames, tracked

@@ -1,6 +1,7 @@
 // `duet export --motion FILE --out FILE [--skeleton BVH] [--json]`: generated (or any) motion to
 // the formats animation packages import — pose CSV, TRC, or BVH on a given skeleton fitted by
-// inverse kinematics (SPEC §7, issue #6). The JSON summary reports the fit's RMS residual.
+// inverse kinematics (docs/body.md §Inverse kinematics). The JSON summary reports the fit's RMS
+// residual.
 #include <fmt/format.h>
 
 #include <map>
@@ -94,8 +95,7 @@ void run(const ExportArgs& a) {
 void setup(CLI::App& root) {
   auto args = std::make_shared<ExportArgs>();
   auto* command = root.add_subcommand(
-      "export",
-      "Write motion as pose CSV, TRC, or BVH on a skeleton fitted by inverse kinematics (SPEC §7)");
+      "export", "Write motion as pose CSV, TRC, or BVH on a skeleton fitted by inverse kinematics");
   command->add_option("--motion", args->motion, "motion file to read (e.g. duet respond's output)")
       ->required();
   command->add_option("--out", args->out, "file to write: .csv, .trc or .bvh")->required();

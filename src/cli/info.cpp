@@ -1,5 +1,5 @@
 // `duet info FILE [--json]`: what a motion file holds — format, frames, rate, duration, point
-// names, bounding box in mm, gaps (issue #2).
+// names, bounding box in mm, gaps.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 

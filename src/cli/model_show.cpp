@@ -1,5 +1,5 @@
 // `duet model show M [--json]`: what a model file holds; --json prints every parameter
-// (eigenspace, means, covariances, transitions, initial probabilities) (issue #3).
+// (eigenspace, means, covariances, transitions, initial probabilities).
 #include <fmt/format.h>
 
 #include <memory>

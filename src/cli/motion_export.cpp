@@ -1,4 +1,4 @@
-// Exports of generated motion (SPEC §7, issue #6): see motion_export.hpp.
+// Exports of generated motion (docs/body.md §Inverse kinematics): see motion_export.hpp.
 #include "motion_export.hpp"
 
 #include <fmt/format.h>

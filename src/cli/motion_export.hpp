@@ -1,4 +1,4 @@
-// Writing generated motion for other programs (SPEC §7 "exports to BVH and TRC", issue #6): a
+// Writing generated motion for other programs (docs/body.md §Inverse kinematics): a
 // pose CSV or TRC as it is, or a BVH of a given skeleton whose joint angles are fitted to the
 // generated positions by inverse kinematics (duet/body/skeleton_fit.hpp).
 #pragma once

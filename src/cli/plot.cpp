@@ -1,4 +1,4 @@
-// Line plots drawn by PLplot (SPEC §6 "Accuracy", §8 "Comparison"; see plot.hpp). PLplot is a
+// Line plots drawn by PLplot (thesis §6.6 and §7.5; see plot.hpp). PLplot is a
 // C library with process-wide state — a current stream, error handlers, a device table — so
 // every plot takes one lock, draws on a stream of its own and ends that stream before unlocking.
 #include "plot.hpp"

@@ -1,5 +1,5 @@
-// Line plots for the evaluation commands (SPEC §6 "Accuracy": error per frame of each decoder,
-// thesis Figs. 6.11–6.19; SPEC §8 "Comparison" and the split curves), drawn by PLplot as PNG
+// Line plots for the evaluation commands (thesis §6.6: error per frame of each decoder,
+// Figs. 6.11–6.19; thesis §7.5 and the split curves), drawn by PLplot as PNG
 // (pngcairo) or SVG (svgcairo, else PLplot's own svg device), chosen by the file's extension.
 #pragma once
 

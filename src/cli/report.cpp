@@ -1,5 +1,5 @@
 // `duet report --out report.html [--model M --input FILE…] [--metrics JSON…] [--errors CSV…]
-// [--stills PNG…] [--viewer HREF] [--title T] [--json]` (issue #6, SPEC §10): one
+// [--stills PNG…] [--viewer HREF] [--title T] [--json]` (docs/cli.md §Pages): one
 // self-contained HTML page of metrics tables, per-frame error charts, the model pictures of the
 // thesis and stills, drawn with Vega-Lite (report_page.hpp says what each chart shows).
 #include <fmt/format.h>

@@ -1,6 +1,6 @@
-// The HTML report (SPEC §10): the page around the model pictures (duet/model/model_pictures.hpp)
-// and the other sections. The charts themselves are drawn in the browser by web/src/report.js
-// (Vega-Lite); this file decides what they show.
+// The HTML report (docs/cli.md §Pages): the page around the model pictures
+// (duet/model/model_pictures.hpp) and the other sections. The charts themselves are drawn in the
+// browser by web/src/report.js (Vega-Lite); this file decides what they show.
 #include "report_page.hpp"
 
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-// The HTML report of `duet report` and `duet demo` (SPEC §10): the page around the model
+// The HTML report of `duet report` and `duet demo` (docs/cli.md §Pages): the page around the model
 // pictures the thesis draws (duet/model/model_pictures.hpp), per-frame error charts, headline
 // metrics, stills and the viewer — one self-contained file drawn by web/src/report.js with
 // Vega-Lite.

@@ -236,7 +236,7 @@ void run(const RespondArgs& a) {
 void setup(CLI::App& root) {
   auto args = std::make_shared<RespondArgs>();
   auto* command = root.add_subcommand(
-      "respond", "Generate the character B's response to person A's motion (SPEC §6)");
+      "respond", "Generate the character B's response to person A's motion (thesis ch. 6)");
   command->add_option("--model", args->model, "dual model file (duet train dual)")->required();
   command->add_option("--input", args->input, "A's motion file");
   command->add_option("--out", args->out,

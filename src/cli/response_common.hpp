@@ -1,6 +1,6 @@
-// What the response commands (`train dual`, `respond`, `eval respond`; SPEC §6) share: reading
-// (A, B) pairs (--fps, --drop-first, gap filling, equal lengths, hhi pairs with the leader as A),
-// the dual-HMM training flags and the decoder / trellis / smoothing flags.
+// What the response commands (`train dual`, `respond`, `eval respond`; docs/decode.md) share:
+// reading (A, B) pairs (--fps, --drop-first, gap filling, equal lengths, hhi pairs with the leader
+// as A), the dual-HMM training flags and the decoder / trellis / smoothing flags.
 #pragma once
 
 #include <CLI/CLI.hpp>

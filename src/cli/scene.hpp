@@ -1,6 +1,6 @@
-// Putting a mocap trial into a camera's world (SPEC §5 synthetic frames, §10 demo): the
-// transform that stands a clip's person on a chosen ground spot with a chosen heading, shared by
-// `duet synth --place` and `duet demo`.
+// Putting a mocap trial into a camera's world (thesis §5.3.6 synthetic frames; docs/cli.md §Demo):
+// the transform that stands a clip's person on a chosen ground spot with a chosen heading, shared
+// by `duet synth --place` and `duet demo`.
 #pragma once
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/motion_clip.hpp"

@@ -1,5 +1,5 @@
 // `duet score --model M --input FILE…`: each input's total and per-frame log-likelihood under a
-// trained HMM model and its Viterbi state path (issue #3).
+// trained HMM model and its Viterbi state path.
 #include <fmt/format.h>
 
 #include <memory>

@@ -1,5 +1,5 @@
 // `duet silhouettes --video V [--background FRAMES|median] [--method horprasert|mog2]
-//  --out DIR|VIDEO [--json]`: background subtraction of every frame (SPEC §5, issue #5). Masks are
+//  --out DIR|VIDEO [--json]`: background subtraction of every frame (thesis §5.3.4). Masks are
 // white (255) on black; written as DIR/frame_000000.png… or one video, atomically (a temporary
 // folder or file renamed into place when every frame is done).
 #include <fmt/format.h>

@@ -1,6 +1,6 @@
-// `duet split --model DUAL --pair A B`: where a long pair's motion changes (SPEC §8, thesis
-// §7.2) — the standard-minus-windowed error curve, its top-hat peaks as split points — and the
-// parts of the pair written as pose CSV files.
+// `duet split --model DUAL --pair A B`: where a long pair's motion changes (thesis §7.2;
+// docs/segment.md) — the standard-minus-windowed error curve, its top-hat peaks as split points —
+// and the parts of the pair written as pose CSV files.
 #include <fmt/format.h>
 
 #include <filesystem>

@@ -1,5 +1,5 @@
 // `duet synth --motion FILE --camera cam.json --out DIR|VIDEO …`: synthetic frames with ground
-// truth (SPEC §5 "Synthetic frames", issue #5): the body model of a mocap trial rendered through
+// truth (thesis §5.3.6): the body model of a mocap trial rendered through
 // a camera — exact silhouettes (white on black), Lambert-shaded frames over a background video
 // or grey, and the 20 true vertices as pose CSV. Silhouette noise model: add_silhouette_noise.
 #include <fmt/format.h>

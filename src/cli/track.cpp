@@ -1,6 +1,6 @@
 // `duet track (--video V | --frames DIR | --silhouettes DIR) --camera cam.json --model HMM
 // --out A_FILE …`: follows one person's 3D pose through single-camera footage with the annealed
-// particle filter and the HMM prior (SPEC §5): the flags as FootageTrackingOptions, one
+// particle filter and the HMM prior (thesis ch. 5): the flags as FootageTrackingOptions, one
 // track_footage call (pipeline/footage_tracking.hpp), the overlay drawn from its callback.
 //
 // Outputs: A_FILE is pose CSV of the 20 body vertices (body_vertex_names(), NaN where the

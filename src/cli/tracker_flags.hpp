@@ -1,5 +1,6 @@
 // The particle filter's command-line settings, shared by `duet track` and `duet eval track`
-// (SPEC §5): the thesis's M × N, threads and seed, and the energy's weights for tuning.
+// (thesis §5.2; docs/track.md): the thesis's M × N, threads and seed, and the energy's weights for
+// tuning.
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -1,4 +1,4 @@
-// The `duet train` parent subcommand, shared by `train hmm` (issue #3), `train dual` and
+// The `duet train` parent subcommand, shared by `train hmm`, `train dual` and
 // `train combined`: each adds its own child to the one parent this returns. Also the input
 // path the model commands share (read, then the library's clip preparation: first frames or an
 // added rest pose dropped, gaps filled, resampled).
@@ -18,7 +18,7 @@ namespace duet::cli {
 CLI::App* train_command(CLI::App& root);
 
 /// Reads a motion file with the flags and prepares it (prepare_motion_clip: `first` decides
-/// what is dropped from the start, gaps are filled, SPEC §2 "Missing data", and it is
+/// what is dropped from the start, gaps are filled, docs/io.md §Clip preparation, and it is
 /// resampled to `fps`), printing the warnings on standard error.
 PreparedClip read_prepared_clip(const std::filesystem::path& path, const MotionReadFlags& flags,
                                 double fps, const FirstFrameFlags& first = {});

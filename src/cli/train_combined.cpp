@@ -1,4 +1,4 @@
-// `duet train combined`: the combined HMM of one person's motion (SPEC §8, thesis §7.3–7.4) —
+// `duet train combined`: the combined HMM of one person's motion (thesis §7.3–7.4) —
 // one HMM per part of the split inputs, joined and re-estimated — written as a motion model of
 // kind "hmm" (so `duet score` and the tracker load it like any HMM), parts in its training record.
 #include <fmt/format.h>
@@ -125,7 +125,7 @@ void run(const TrainCombinedArgs& a) {
 void setup(CLI::App& root) {
   auto args = std::make_shared<TrainCombinedArgs>();
   auto* command = train_command(root)->add_subcommand(
-      "combined", "Train one HMM per part of a split motion and join them (SPEC §8)");
+      "combined", "Train one HMM per part of a split motion and join them (thesis §7.4)");
   command->add_option("--input", args->inputs, "motion files of one person")->required();
   command->add_option("--split", args->split, "auto, or the split frames F1,F2,… (at --fps)")
       ->capture_default_str();

@@ -1,5 +1,5 @@
 // `duet train hmm`: PCA eigenspace + Gaussian HMM of one person's motion from several clips,
-// written as one model file of kind "hmm" (issue #3, SPEC §4).
+// written as one model file of kind "hmm" (thesis §4.3).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -179,7 +179,7 @@ void run(const TrainHmmArgs& args) {
 void setup(CLI::App& root) {
   auto args = std::make_shared<TrainHmmArgs>();
   auto* command = train_command(root)->add_subcommand(
-      "hmm", "Fit a PCA eigenspace and a Gaussian HMM of one person's motion (SPEC §4)");
+      "hmm", "Fit a PCA eigenspace and a Gaussian HMM of one person's motion (thesis §4.3)");
   command
       ->add_option("--input", args->inputs,
                    "motion files or folders of them (frames pooled; a folder: its BVH, AMC, C3D "

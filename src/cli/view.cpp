@@ -1,4 +1,4 @@
-// `duet view --a A_FILE --b B_FILE [--errors CSV] --out page.html` (SPEC §10, issue #6): one
+// `duet view --a A_FILE --b B_FILE [--errors CSV] --out page.html` (docs/cli.md §Pages): one
 // self-contained HTML page that plays A (real) and B (generated) in 3D in a browser, with the
 // per-frame error curve under it (write_viewer_page). No network is needed to open it.
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-// The browser viewer page (SPEC §10, issue #6): the scene as the JSON web/src/viewer.js reads,
+// The browser viewer page (docs/cli.md §Pages): the scene as the JSON web/src/viewer.js reads,
 // inlined with the viewer bundle into one HTML file (write_web_page).
 #include "viewer_page.hpp"
 
@@ -64,7 +64,7 @@ std::vector<std::array<int, 2>> viewer_bones(const MotionClip& clip, const Skele
       if (from >= 0 && to >= 0) bones.push_back({static_cast<int>(from), static_cast<int>(to)});
     }
     // The model's lower-torso cone is wide enough to join the hips; a stick is not, so the
-    // viewer adds SPEC §3's hip line, or the legs would float beside the pelvis.
+    // viewer adds a hip line (docs/body.md §Segments), or the legs would float beside the pelvis.
     const auto left_hip = clip.index_of("left_hip");
     const auto right_hip = clip.index_of("right_hip");
     if (left_hip >= 0 && right_hip >= 0)

@@ -1,4 +1,4 @@
-// The browser viewer page (SPEC §10, issue #6): people's motion and optional per-frame error
+// The browser viewer page (docs/cli.md §Pages): people's motion and optional per-frame error
 // curves written as one self-contained HTML file that plays them in 3D (three.js, uPlot; the
 // bundle of web/src/viewer.js). Used by `duet view` and by `duet demo`.
 #pragma once
@@ -53,9 +53,9 @@ struct ViewerPageSummary {
 };
 
 /// The bones to draw between a clip's points, as index pairs: the body model's segments
-/// (body_segments()) and the hip line (left_hip–right_hip, SPEC §3) when every point is a body
-/// vertex (body_vertex_names(); a bone with a missing end is left out), 17 for a whole body;
-/// else the parent links of `skeleton` between points it names; else, for hhi's 8 joints
+/// (body_segments()) and the hip line (left_hip–right_hip, docs/body.md §Segments) when every point
+/// is a body vertex (body_vertex_names(); a bone with a missing end is left out), 17 for a whole
+/// body; else the parent links of `skeleton` between points it names; else, for hhi's 8 joints
 /// (torso, head, shoulder_3, …, hand_8), torso–head, torso–shoulders, shoulder–elbow–hand;
 /// else none (points only).
 std::vector<std::array<int, 2>> viewer_bones(const MotionClip& clip, const Skeleton* skeleton);

@@ -1,5 +1,5 @@
-// The front-end bundles linked into the duet binary (SPEC §10; cmake/DuetWeb.cmake): three.js
-// for `duet view`, Vega-Lite for `duet report`, each a minified esbuild bundle of
+// The front-end bundles linked into the duet binary (docs/cli.md §Pages; cmake/DuetWeb.cmake):
+// three.js for `duet view`, Vega-Lite for `duet report`, each a minified esbuild bundle of
 // web/src/<name>.js; and the files of web/src/ linked in as they are (the report's CSS).
 #pragma once
 #include <string>

@@ -1,5 +1,6 @@
-// Self-contained HTML pages around a linked-in front-end bundle (SPEC §10): the data a page shows
-// is inlined as JSON and the bundle's code follows it, so the file opens with no network.
+// Self-contained HTML pages around a linked-in front-end bundle (docs/cli.md §Pages): the data a
+// page shows is inlined as JSON and the bundle's code follows it, so the file opens with no
+// network.
 #include <fmt/format.h>
 
 #include <algorithm>

@@ -78,7 +78,7 @@ std::vector<Eigen::Index> GaussianEmission::refit(const Eigen::Ref<const Eigen::
   const Eigen::Index T = frames.rows();
   const Eigen::Index d = dims();
   const bool diagonal = type_ == CovarianceType::Diagonal;
-  // All weighted moments of all states as one product (SPEC §4 M-step as matrix products):
+  // All weighted moments of all states as one product (the M-step as matrix products):
   // F holds, per frame, y = o − s and the products y_k y_m (m ≤ k; only k = m when diagonal),
   // so S = F Γ gives Σ_t γ_t(j) y and Σ_t γ_t(j) y_k y_m for every state j at once. The shift s
   // (the mean frame) keeps the one-pass covariance S/N − ȳȳᵀ free of cancellation at the scale

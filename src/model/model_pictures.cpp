@@ -1,5 +1,5 @@
-// The model pictures of thesis Figs. 4.8/4.11, 5.6 and 7.10–7.11 (SPEC §10), computed from a
-// model; model_pictures.hpp says what each holds.
+// The model pictures of thesis Figs. 4.8/4.11, 5.6 and 7.10–7.11 (docs/model.md §Pictures),
+// computed from a model; model_pictures.hpp says what each holds.
 #include "duet/model/model_pictures.hpp"
 
 #include <fmt/format.h>

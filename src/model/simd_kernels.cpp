@@ -1,4 +1,4 @@
-// AVX2/FMA inner loops of the HMM kernels and the Gaussian emission (issue #3 "Speed"), picked
+// AVX2/FMA inner loops of the HMM kernels and the Gaussian emission (docs/model.md §Speed), picked
 // at run time; elsewhere the same operations through Eigen. See simd_kernels.hpp.
 #include "simd_kernels.hpp"
 

@@ -1,5 +1,5 @@
 // Private to the model stage: the dense inner loops of forward–backward, the Gaussian emission
-// and its M-step (SPEC §4 "HMM", issue #3 "Speed"), written with AVX2/FMA intrinsics and chosen
+// and its M-step (docs/model.md §Speed), written with AVX2/FMA intrinsics and chosen
 // at run time, so the portable SSE2 build still runs them where the CPU has them. Callers keep an
 // Eigen path for other CPUs. Plain pointers and column-major storage; no Eigen inside the AVX2
 // code, because Eigen's templates compiled for another instruction set would break the ODR.

@@ -1,4 +1,5 @@
-// The compositor of SPEC §7: shadow, shaded character, occlusion by the real person.
+// The compositor (docs/render.md §Compositing): shadow, shaded character, occlusion by the real
+// person.
 #include "duet/render/compositor.hpp"
 
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-// Point-light rendering and framing (SPEC §6 "Perceptual study"): see point_light.hpp.
+// Point-light rendering and framing (thesis §6.7): see point_light.hpp.
 #include "duet/render/point_light.hpp"
 
 #include <fmt/format.h>

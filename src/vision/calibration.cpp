@@ -1,4 +1,4 @@
-// Zhang calibration from chessboard images through OpenCV (SPEC §5, thesis §5.3.2).
+// Zhang calibration from chessboard images through OpenCV (thesis §5.3.2).
 #include <fmt/format.h>
 
 #include <opencv2/calib3d.hpp>

@@ -1,5 +1,5 @@
 // Camera projection (OpenCV's distortion model, in Eigen), ray casting onto a horizontal plane,
-// validation and the JSON camera file (SPEC §5).
+// validation and the JSON camera file (docs/vision.md §Camera).
 #include "duet/vision/camera.hpp"
 
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-// Horprasert, Harwood & Davis (1999) background subtraction (SPEC §5, thesis §5.3.4), plus the
+// Horprasert, Harwood & Davis (1999) background subtraction (thesis §5.3.4), plus the
 // pieces every BackgroundSubtractor shares (silhouette clean-up, temporal median, scoring).
 #include <fmt/format.h>
 

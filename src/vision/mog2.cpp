@@ -1,4 +1,4 @@
-// OpenCV's MOG2 (Zivkovic 2004/2006) behind duet's BackgroundSubtractor interface (SPEC §5).
+// OpenCV's MOG2 (Zivkovic 2004/2006) behind duet's BackgroundSubtractor interface (docs/vision.md).
 #include <fmt/format.h>
 
 #include <opencv2/imgproc.hpp>

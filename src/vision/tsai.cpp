@@ -1,4 +1,5 @@
-// Import of Tsai calibrations (PETS 2009 XML layout) into duet's OpenCV-model camera (SPEC §5).
+// Import of Tsai calibrations (PETS 2009 XML layout) into duet's OpenCV-model camera
+// (docs/vision.md §Camera).
 #include <fmt/format.h>
 
 #include <Eigen/Dense>

@@ -1,4 +1,4 @@
-// Inverse kinematics onto a skeleton (SPEC §7, issue #6): a two-joint arm whose angles follow in
+// Inverse kinematics onto a skeleton (docs/body.md): a two-joint arm whose angles follow in
 // closed form from the targets, a real CMU trial fitted from the rest pose and sent through the
 // BVH writer and reader, missing targets, and the errors for inputs that cannot be fitted.
 #include "duet/body/skeleton_fit.hpp"

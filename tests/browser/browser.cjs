@@ -1,4 +1,4 @@
-// Shared harness of the headless-browser checks (issue #6): opens a page duet wrote in Debian's
+// Shared harness of the headless-browser checks: opens a page duet wrote in Debian's
 // Chromium through playwright-core, records every console error and uncaught exception, and
 // gives the check script the page. CommonJS so NODE_PATH (the build's node_modules) resolves.
 'use strict';

@@ -1,4 +1,4 @@
-// Headless-Chromium check of a page `duet report` wrote (issue #6): it loads with no console
+// Headless-Chromium check of a page `duet report` wrote: it loads with no console
 // error, uncaught exception or network request (browser.cjs), sets window.duetReport.ready
 // with the expected number of charts, every chart holds a rendered SVG with marks, the
 // transition heat-map has states² cells, the PCA chart one outline a state and one line per

@@ -1,4 +1,4 @@
-// Headless-Chromium check of a page `duet view` wrote (issue #6; run by
+// Headless-Chromium check of a page `duet view` wrote (run by
 // tests/cli/view_cli_test.cpp): it loads with no console error or network request, the canvas
 // draws both figures where duetViewer.project() says (pixels differ from the background; corners
 // do not), scrubbing the range input changes the frame, its label and the pixels of a joint

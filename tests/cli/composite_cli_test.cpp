@@ -1,4 +1,4 @@
-// `duet composite` end to end (issue #6): on a tiny synthetic video made here, a character B at
+// `duet composite` end to end: on a tiny synthetic video made here, a character B at
 // 60 fps (resampled to the video's 30), a person A nearer the camera with silhouettes, the output
 // video opens with the right frame count and size, the PNG frames show the character where its
 // body projects and the real pixels where the person stands in front; broken inputs (a missing

@@ -1,4 +1,4 @@
-// `duet demo --quick` end to end (issue #6): the whole chain runs on the real data in DUET_DATA
+// `duet demo --quick` end to end: the whole chain runs on the real data in DUET_DATA
 // and leaves every file it promises — models, footage, composite, B as CSV and BVH, viewer,
 // report, summary — with numbers that are finite and a composite that differs from the footage
 // exactly where a character was drawn.

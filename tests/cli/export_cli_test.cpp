@@ -1,4 +1,4 @@
-// `duet export` and `duet respond --out B.bvh` run as a user would (issue #6, SPEC §7): a real
+// `duet export` and `duet respond --out B.bvh` run as a user would (docs/body.md): a real
 // trial's positions fitted onto its own skeleton come back through the BVH reader; CSV and TRC
 // copies; a BVH without a skeleton, names that match no joint and an unreadable skeleton are
 // refused with a clear message, the right exit status and no output.

@@ -1,4 +1,4 @@
-// End-to-end checks of the foundation commands (issue #2) through the built `duet` binary:
+// End-to-end checks of the foundation commands through the built `duet` binary:
 // help, info, convert, data fetch, and bad input leaving no output behind.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
-// The PLplot line plotter behind every `--plot` (src/cli/plot.hpp; SPEC §6 "Accuracy", §8
-// "Comparison"): the y range is the finite data's (negative values too), NaN/inf are gaps, PNG and
+// The PLplot line plotter behind every `--plot` (src/cli/plot.hpp; thesis §6.6 and
+// §7.5): the y range is the finite data's (negative values too), NaN/inf are gaps, PNG and
 // SVG by extension, written atomically, errors name the file, nothing goes to standard output.
 #include "plot.hpp"
 

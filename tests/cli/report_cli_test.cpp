@@ -1,4 +1,4 @@
-// `duet report` (issue #6, SPEC §10) run as a user would. The picture data are checked against
+// `duet report` run as a user would. The picture data are checked against
 // hand-worked values through the page's own DUET_DATA: a model file with planted parameters
 // (a known 2 × 2 covariance block, planted transitions, known eigenvalues, well-separated states
 // whose Viterbi path is obvious). Then a page from a model `duet train hmm` trains on a clip

@@ -1,5 +1,5 @@
 // `duet train dual`, `duet respond` and `duet eval respond` run as a user would, on the real
-// pairs (issue #4): a CMU handshake model (its BVH T-pose dropped), an hhi handshake model,
+// pairs: a CMU handshake model (its BVH T-pose dropped), an hhi handshake model,
 // every decoder writing B's points for every input frame, streaming equal to batch, bad inputs
 // refused with a clear message and no output, and the evaluation's JSON contract.
 // GCC 12 reports a false -Wrestrict in std::operator+(const char*, std::string&&) (GCC bug

@@ -1,5 +1,5 @@
-// `duet split`, `duet train combined` and `duet eval combined` run as a user would (issue #7,
-// SPEC §8) on the CMU handshake 18_01/19_01 (walk, shake hands; BVH T-pose dropped): the split
+// `duet split`, `duet train combined` and `duet eval combined` run as a user would (thesis
+// ch. 7) on the CMU handshake 18_01/19_01 (walk, shake hands; BVH T-pose dropped): the split
 // points against a top-hat and peak search worked out here from the command's own curve, the
 // plots and parts it writes, the combined model loading in `model show` and scoring in `score`,
 // the evaluation's JSON (its summaries recomputed from its per-frame arrays), and bad
@@ -97,7 +97,7 @@ class SegmentCli : public ::testing::Test {
 };
 std::unique_ptr<TempDir> SegmentCli::dir_;
 
-// The reference for the split points, from SPEC §8 and morphology.hpp's conventions, written
+// The reference for the split points, from thesis §7.2 and morphology.hpp's conventions, written
 // out naively: opening = max over the clipped windows containing t of the window minimum; the
 // top-hat is f minus that; the default threshold is mean + 2 (population) sd of the top-hat;
 // one split per maximal run above it, at its first maximum, frame 0 never a split.

@@ -1,4 +1,4 @@
-// `duet study` run as a user would (issue #6, SPEC §6 "Perceptual study"): on a tiny dual model
+// `duet study` run as a user would (thesis §6.7): on a tiny dual model
 // trained on two hhi handshakes, two held-out pairs give 6 clips (3 conditions each) under blind
 // names, a key in key/ that maps every clip to its pair and condition exactly once, an answer
 // sheet with a row a clip; the same seed gives the same key, another seed another order; bad

@@ -1,4 +1,4 @@
-// `duet synth` end to end (issue #5): a short CMU slice placed in front of a camera writes one
+// `duet synth` end to end: a short CMU slice placed in front of a camera writes one
 // silhouette and one shaded PNG per frame, the truth as pose CSV, atomically.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

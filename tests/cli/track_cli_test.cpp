@@ -1,4 +1,4 @@
-// `duet track` end to end (issue #5): `duet synth` renders a short CMU slice through a known
+// `duet track` end to end: `duet synth` renders a short CMU slice through a known
 // camera, `duet track --silhouettes` follows it, and the vertex CSV it writes is compared with
 // synth's truth. Broken inputs (a singular camera, an undecodable video) fail with a clear
 // message and leave no output behind.

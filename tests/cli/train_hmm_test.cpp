@@ -1,5 +1,5 @@
 // `duet train hmm`, `duet score` and `duet model show` run as a user would, on the CMU
-// handshake trials (issue #3 acceptance): JSON keys, ≥ 90 % energy, monotone history, scoring
+// handshake trials (the acceptance checks): JSON keys, ≥ 90 % energy, monotone history, scoring
 // another trial, every parameter in `model show --json`, and no output left by a bad input.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// `duet view` end to end (issue #6, SPEC §10): two synthetic body-vertex clips standing 1 m
+// `duet view` end to end: two synthetic body-vertex clips standing 1 m
 // apart, A raising its right arm, become one self-contained HTML page whose DUET_DATA holds the
 // rounded coordinates, the body's bones and the error curves; headless Chromium then checks the
 // page draws both figures and scrubs (tests/browser/viewer_check.cjs). Bad input writes nothing.

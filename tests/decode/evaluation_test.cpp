@@ -1,4 +1,4 @@
-// The evaluation helpers of `duet eval respond` (issue #4): error curves against hand-computed
+// The evaluation helpers of `duet eval respond`: error curves against hand-computed
 // distances, frame-weighted pooling, the train/test split of one recording and the four
 // decoder settings.
 #include "duet/decode/evaluation.hpp"

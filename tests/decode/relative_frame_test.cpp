@@ -1,8 +1,8 @@
-// The relative frame of the response (SPEC §6 "Relative frame", beyond), end to end: a pair where
-// B's pose is a fixed rigid function of A's pose in A's body frame, while the pair wanders and
-// turns about the room. Trained in the relative frame, the generated B for a new trajectory (other
-// place, other headings, the same gestures) must reproduce the true B almost exactly; the room
-// frame cannot, which the test also checks so that it could fail.
+// The relative frame of the response (beyond the thesis; docs/model.md §Dual HMM), end to end: a
+// pair where B's pose is a fixed rigid function of A's pose in A's body frame, while the pair
+// wanders and turns about the room. Trained in the relative frame, the generated B for a new
+// trajectory (other place, other headings, the same gestures) must reproduce the true B almost
+// exactly; the room frame cannot, which the test also checks so that it could fail.
 #include <gtest/gtest.h>
 
 #include <cmath>

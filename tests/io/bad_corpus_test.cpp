@@ -1,5 +1,5 @@
 // Every file of the broken-file corpus tests/data/bad/<format>/ must be refused with a
-// ParseError that names the file (issue #2 "Bad input"). Every file of tests/data/warn/<format>/
+// ParseError that names the file (docs/io.md). Every file of tests/data/warn/<format>/
 // breaks its format's standard in a way that can be read unambiguously (a file cut inside a
 // frame, repeated marker names): it must read by default, with a warning that names the file.
 // New files are picked up as they appear.

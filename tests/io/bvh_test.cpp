@@ -52,7 +52,7 @@ void expect_same_hierarchy(const Skeleton& a, const Skeleton& b) {
   }
 }
 
-// The round-trip requirement: every channel within 1e-4 (the writer's 6 decimals give
+// The round-trip requirement: every channel within 1e-4 (the writer's 6 decimals give
 // at most 5e-7).
 void expect_round_trip(const SkeletalMotion& original) {
   const std::string text = format_bvh(original);

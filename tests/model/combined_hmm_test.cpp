@@ -1,6 +1,7 @@
-// The combined HMM (SPEC §8): the block-diagonal join against values worked by hand, learning the
-// transition between two well-separated toy HMMs from a sequence that goes from one to the other,
-// Gaussians untouched bit for bit by the re-estimation, BIC's choice, and bad parameters.
+// The combined HMM (thesis §7.3–7.4): the block-diagonal join against values worked by hand,
+// learning the transition between two well-separated toy HMMs from a sequence that goes from one to
+// the other, Gaussians untouched bit for bit by the re-estimation, BIC's choice, and bad
+// parameters.
 #include "duet/model/combined_hmm.hpp"
 
 #include <gtest/gtest.h>

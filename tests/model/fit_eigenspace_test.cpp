@@ -1,4 +1,4 @@
-// fit_eigenspace (SPEC §4 "PCA eigenmodel"), the eigenspace half of a motion model on its own:
+// fit_eigenspace (thesis §4.3.1), the eigenspace half of a motion model on its own:
 // a hand-worked pooled fit of two clips, the models that are built on it (train_motion_model,
 // train_combined_motion_model) keeping exactly its eigenspace, and the clips it refuses.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The vectorised inner loops of the HMM kernels and the Gaussian emission (issue #3 "Speed",
+// The vectorised inner loops of the HMM kernels and the Gaussian emission (docs/model.md §Speed,
 // src/model/simd_kernels.hpp) against plain double loops written out here, over sizes that hit
 // every register block and tail. Run with DUET_SIMD=portable or DUET_SIMD=avx2 to check the other
 // paths on an AVX-512 machine.

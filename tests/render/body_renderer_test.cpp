@@ -1,4 +1,4 @@
-// Rendering truncated cones (issue #5 "Rendering"): single cones against their analytic
+// Rendering truncated cones: single cones against their analytic
 // outlines seen side-on and end-on, depth against closed-form ray intersections, occlusion,
 // Lambert shading, sample points against the rendered mask, and the silhouette noise model.
 #include "duet/render/body_renderer.hpp"

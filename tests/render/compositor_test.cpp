@@ -1,4 +1,4 @@
-// Compositing (issue #6, SPEC §7): a synthetic scene whose occlusion order is known by
+// Compositing (docs/render.md §Compositing): a synthetic scene whose occlusion order is known by
 // construction — a character cylinder 5 m from the camera, a "real person" cylinder in front of
 // it or behind it — checks where the character's pixels go, where the real pixels win, where the
 // ground shadow falls (worked out by hand), and Lambert shading at one pixel.

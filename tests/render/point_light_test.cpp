@@ -1,4 +1,4 @@
-// Point-light rendering (SPEC §6 "Perceptual study"): a point becomes a disc centred where
+// Point-light rendering (thesis §6.7, Fig. 6.20): a point becomes a disc centred where
 // Camera::project puts it (hand-computed pinhole and a distorted camera), of the stated radius;
 // missing and hidden points draw nothing; the second person's colour; the framing camera sees
 // every point of both people.

@@ -1,4 +1,4 @@
-// Grey-scale morphology and split points (SPEC §8 "Peaks"): erosion/opening against values worked
+// Grey-scale morphology and split points (thesis §7.2): erosion/opening against values worked
 // by hand, the O(n) van Herk erosion against the O(nL) definition, the top-hat finding exactly the
 // planted peaks of a hand-made curve, and the messages of bad parameters.
 #include "duet/segment/morphology.hpp"

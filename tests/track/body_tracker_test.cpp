@@ -120,8 +120,8 @@ TEST(BodyTracker, StateFromPoseRecoversPositionAndHeading) {
   EXPECT_LT(error / static_cast<double>(points), 60.0);
 }
 
-// Issue #5's depth failure: a held-out squat seen from an elevated, distant camera (as the
-// demo's PETS view) is also roughly explained by a standing body further along the viewing
+// The depth failure (docs/track.md §Energy): a held-out squat seen from an elevated, distant camera
+// (as the demo's PETS view) is also roughly explained by a standing body further along the viewing
 // ray. The true squat must cost less than the best such standing body. With the HMM state's
 // density in the energy (the old prior_weight of 0.02) the ranking flipped: the true pose lies
 // far outside the narrow state Gaussians and its prior term alone exceeds the image terms'

@@ -1,4 +1,4 @@
-// evaluate_tracking's error decomposition (issue #5): the floor, the root and the pose error.
+// evaluate_tracking's error decomposition: the floor, the root and the pose error.
 // References worked out independently of the tracker: a training frame lies in the span of an
 // eigenspace that keeps every component, so its floor (the nearest expressible body) is the
 // truth itself; and the triangle inequality ties the three errors of every frame together.

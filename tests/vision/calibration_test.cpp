@@ -23,7 +23,7 @@ TEST(Calibration, OpenCvSampleBoardsRecoverShippedIntrinsics) {
   const CalibrationResult r = calibrate_from_chessboards(left_images(), 9, 6, 25.0);
   EXPECT_EQ(r.used_images.size() + r.rejected_images.size(), 13u);
   EXPECT_GE(r.used_images.size(), 12u);
-  EXPECT_LT(r.rms_reprojection_px, 0.5);  // issue #5's target
+  EXPECT_LT(r.rms_reprojection_px, 0.5);  // the target for a calibration
   // left_intrinsics.yml (OpenCV's calibration sample, same 13 views, but with the aspect ratio
   // fixed to 1): fx = fy = 535.9, cx = 342.3, cy = 235.6. Freeing the aspect ratio moves the
   // focal lengths by well under 1 % and the centre by a few pixels on these views.

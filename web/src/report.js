@@ -1,4 +1,4 @@
-// The duet report page (issue #6, SPEC §10): draws DUET_DATA (written by src/cli/report_page.cpp)
+// The duet report page (docs/cli.md §Pages): draws DUET_DATA (written by src/cli/report_page.cpp)
 // — metrics tables, per-frame error charts, the thesis's model pictures (PCA plane with state
 // ellipses and transitions, Figs. 4.8/4.11; eigen-energy, Fig. 5.6; transition matrix,
 // Figs. 7.10–7.11), stills and the viewer — with Vega-Lite through vega-embed.

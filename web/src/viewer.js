@@ -1,4 +1,4 @@
-// The browser viewer of `duet view` (SPEC §10, issue #6): plays two people (A real, B generated)
+// The browser viewer of `duet view` (docs/cli.md §Pages): plays two people (A real, B generated)
 // in 3D with three.js from the page's DUET_DATA, with play/pause, a timeline scrubber, an orbit
 // camera and the error curve (uPlot) under it. Everything is bundled into the page: no network.
 //

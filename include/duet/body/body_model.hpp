@@ -1,4 +1,4 @@
-// The body model of SPEC §3 (thesis §4.3, Fig. 4.5): 20 vertices joined by 16 truncated cones.
+// The body model (thesis §4.3, Fig. 4.5; docs/body.md): 20 vertices joined by 16 truncated cones.
 // Vertices come from any point set through a weighted-average mapping; cone radii from a body
 // size scaled by height. The same model renders silhouettes, draws the character, measures error.
 #pragma once
@@ -52,8 +52,8 @@ struct BodySegment {
   BodyVertex to;
   std::string_view name;  ///< "head", "upper_torso", …, "left_upper_arm", …, "right_foot"
 };
-/// The 16 segments: head, upper torso, lower torso, shoulder line, hip line, and per side upper
-/// arm, forearm, hand, thigh, shin, foot.
+/// The 16 segments: head, upper torso, lower torso, shoulder line, and per side upper arm,
+/// forearm, hand, thigh, shin, foot (no hip line: docs/body.md §Segments).
 const std::array<BodySegment, kBodySegmentCount>& body_segments();
 
 /// How each vertex is computed from a clip's points: a weighted average of named points
@@ -92,7 +92,8 @@ BodySize read_body_size(const std::filesystem::path& path);
 void write_body_size(const std::filesystem::path& path, const BodySize& size);
 
 /// Per-frame mean Euclidean distance (mm) over the vertices present in both clips (equal frame
-/// counts required) — SPEC §5's MPJPE. Throws DimensionError on a length mismatch.
+/// counts required) — the tracking error of thesis §5.3.6 (MPJPE). Throws DimensionError on a
+/// length mismatch.
 Eigen::VectorXd mean_vertex_error_mm(const MotionClip& estimate, const MotionClip& truth);
 
 }  // namespace duet

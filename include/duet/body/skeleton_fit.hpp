@@ -1,6 +1,6 @@
 // Inverse kinematics onto a skeleton: the joint angles (and root translation) of a given skeleton
 // whose forward kinematics reproduce target joint positions, so generated motion can be exported
-// as BVH for an animation package (SPEC §7 "exports to BVH and TRC"; issue #6).
+// as BVH for an animation package (docs/body.md §Inverse kinematics).
 #pragma once
 
 #include <Eigen/Core>

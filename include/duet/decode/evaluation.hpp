@@ -1,4 +1,4 @@
-// Held-out evaluation of the character's response (SPEC §6 "Accuracy", thesis §6.6): train a
+// Held-out evaluation of the character's response (thesis §6.6; docs/decode.md): train a
 // dual HMM on some pairs, generate B for other pairs with every decoder, and measure the
 // per-frame error (mm) beside the two baselines — so `duet eval respond` stays one call.
 #pragma once
@@ -27,7 +27,7 @@ struct DecoderSetting {
   ResponseOptions options;
 };
 
-/// The four settings issue #4 measures, all sharing `base`'s trellis and smoothing:
+/// The four decoder settings an evaluation measures, all sharing `base`'s trellis and smoothing:
 /// "standard", "windowed" (base's window), "online" (uncapped) and "online_cap<cap>".
 std::vector<DecoderSetting> evaluation_settings(const ResponseOptions& base,
                                                 int capped_latency = 2);
@@ -123,9 +123,9 @@ double pooled_mean_error_mm(const std::vector<PairEvaluation>& pairs, const std:
 /// frame-weighted mean shift, rounded).
 ErrorSplit pooled_error_split(const std::vector<PairEvaluation>& pairs, const std::string& name);
 
-/// A training configuration that inner cross-validation may choose (beyond SPEC: issue #4
-/// asks which combination of frame, trellis and model wins, and that must be decided without
-/// looking at the held-out pair). `name` is its key in reports, e.g. "room/diag/7".
+/// A training configuration that inner cross-validation may choose (beyond the thesis: which
+/// combination of frame, trellis and model wins must be decided without looking at the held-out
+/// pair; docs/decode.md). `name` is its key in reports, e.g. "room/diag/7".
 struct ResponseCandidate {
   std::string name;
   DualHmmOptions training;

@@ -1,7 +1,7 @@
-// The character's response (SPEC §6): person A's poses in, person B's out, through the dual-input
-// HMM — decode the states (standard / windowed / online), choose training frames in the trellis,
-// smooth, go back to full pose space and to the room. Streaming and batch share one pipeline.
-// Also the per-frame error of §6.6 and its two baselines.
+// The character's response (thesis §6.3; docs/decode.md): person A's poses in, person B's out,
+// through the dual-input HMM — decode the states (standard / windowed / online), choose training
+// frames in the trellis, smooth, go back to full pose space and to the room. Streaming and batch
+// share one pipeline. Also the per-frame error of §6.6 and its two baselines.
 #pragma once
 
 #include <Eigen/Core>

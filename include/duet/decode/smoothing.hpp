@@ -1,5 +1,5 @@
-// Trajectory post-processing: a weighted moving average over generated poses (SPEC §6
-// "Smoothing", thesis §6.3.5; default weights 1-2-3-2-1), centred for offline output or causal
+// Trajectory post-processing: a weighted moving average over generated poses (thesis
+// §6.3.5; default weights 1-2-3-2-1), centred for offline output or causal
 // for a live character, batch and streaming through one filter.
 #pragma once
 

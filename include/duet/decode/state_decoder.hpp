@@ -1,5 +1,5 @@
-// Streaming state decoders over an HMM's log-emissions (SPEC §6): the standard offline Viterbi
-// (thesis §6.3.1), the thesis's windowed Viterbi (§6.3.2, with SPEC's latency fix) and the exact
+// Streaming state decoders over an HMM's log-emissions (thesis §6.3): the standard offline Viterbi
+// (thesis §6.3.1), the thesis's windowed Viterbi (§6.3.2, with its latency corrected) and the exact
 // online Viterbi (beyond, thesis §8.2). All three share the HMM kernels' viterbi_step.
 #pragma once
 
@@ -37,9 +37,10 @@ std::string to_string(WindowStart start);
 
 /// Options of every decoder; each uses the fields of its kind. `window` is the thesis's T (≥ 2):
 /// the state of frame k comes from the Viterbi path over frames k−1 … k+T−2 with π one-hot on
-/// frame k−1's state, so its latency is T − 2 frames (SPEC §6 fix). `latency_cap` (online, ≥ 0):
-/// a frame still undecided that many frames later gets the current best path's state, and every
-/// path disagreeing with it is dropped so later decisions stay consistent with it.
+/// frame k−1's state, so its latency is T − 2 frames (the thesis says 1: docs/decode.md).
+/// `latency_cap` (online, ≥ 0): a frame still undecided that many frames later gets the current
+/// best path's state, and every path disagreeing with it is dropped so later decisions stay
+/// consistent with it.
 struct DecoderOptions {
   DecoderKind kind = DecoderKind::Online;
   int window = 10;

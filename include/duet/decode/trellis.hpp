@@ -1,4 +1,4 @@
-// Trellis synthesis (SPEC §6 "Trellis", thesis §6.3.3–6.3.4): column t holds the training pairs
+// Trellis synthesis (thesis §6.3.3–6.3.4): column t holds the training pairs
 // of the decoded state Q_t; one training frame of B is chosen per input frame, by the thesis's
 // rule (eqs. 6.3.11–6.3.13 with Σ⁻¹, the fix) or by a true shortest path (beyond).
 #pragma once
@@ -20,7 +20,7 @@ namespace duet {
 /// step cost given the item already emitted for the frame before.
 /// D_A and D_B are squared Mahalanobis distances under Σ_A and Σ_B of state Q_t. prev(C) is C's
 /// successor in its training recording when `follow_training_order` (so a chain of consecutive
-/// training frames costs nothing in smoothness), else C itself (SPEC's literal cost).
+/// training frames costs nothing in smoothness), else C itself (the literal cost).
 enum class TrellisRule { Thesis, ShortestPath };
 /// "thesis" | "dp"; InvalidArgument otherwise.
 TrellisRule parse_trellis_rule(const std::string& name);

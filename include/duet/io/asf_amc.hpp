@@ -1,5 +1,5 @@
 // Reader for CMU's Acclaim skeleton (ASF) and motion (AMC) files, mapped onto the shared
-// Skeleton / SkeletalMotion so forward_kinematics gives CMU's joint positions (SPEC §2, issue #2).
+// Skeleton / SkeletalMotion so forward_kinematics gives CMU's joint positions (docs/io.md).
 #pragma once
 
 #include <filesystem>

@@ -1,5 +1,5 @@
 // BVH (Biovision Hierarchy) reading and writing: a skeleton of joints with per-frame channel
-// values, the format of the CMU two-person trials (SPEC §2 "Data and conventions", issue #2).
+// values, the format of the CMU two-person trials (docs/io.md).
 // Forward kinematics to joint positions is in skeleton.hpp.
 #pragma once
 

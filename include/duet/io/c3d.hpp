@@ -1,5 +1,5 @@
 // Reader for C3D marker files (the biomechanics binary format): header, parameter section,
-// 3D point data; Intel, DEC (VAX) and MIPS processor types; integer and float storage (issue #2).
+// 3D point data; Intel, DEC (VAX) and MIPS processor types; integer and float storage (docs/io.md).
 #pragma once
 
 #include <cstdint>

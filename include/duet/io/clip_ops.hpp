@@ -1,5 +1,5 @@
 // Plain functions on MotionClip: resampling, gap filling, scene normalisation, selection
-// (SPEC §2 "Frame rate", "Scene normalisation", "Missing data").
+// (docs/io.md §Clip preparation).
 #pragma once
 
 #include <Eigen/Geometry>

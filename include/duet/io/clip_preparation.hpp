@@ -1,6 +1,6 @@
 // Preparing a clip that was read for a model: dropping the first frames (or an added rest pose
 // that a converter put before the capture), filling gaps and resampling — the one path every
-// command that trains, scores or answers takes (SPEC §2 "Missing data", "Frame rate").
+// command that trains, scores or answers takes (docs/io.md §Clip preparation).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,6 +1,6 @@
 // The hhi human–human interaction recordings (Bütepage et al.; ../shared/data/README.md):
 // four actions, pairs of people 0–4, two recordings each, 8 upper-body joints per user, and
-// annotation.txt naming each recording's leader, who becomes person A (SPEC §2 "A pair").
+// annotation.txt naming each recording's leader, who becomes person A (docs/io.md §Formats).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 // MotionClip: the value type every stage passes around — named 3D points over time, in
-// millimetres, world frame Y up (SPEC §2 "Pose vector").
+// millimetres, world frame Y up (docs/io.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 // Reading and writing motion files of every supported format through one entry point, with
-// the unit, lenient-mode and skeleton options every command shares (SPEC §2, issue #2).
+// the unit, lenient-mode and skeleton options every command shares (docs/io.md).
 #pragma once
 
 #include <filesystem>

@@ -1,6 +1,6 @@
 // Plain text motion: one line a frame of white-space separated numbers, laid out by a column
-// spec (issue #2 "a plain point-text/CSV reader that takes a column spec"). Reads the hhi
-// upper-body recordings, whose lines are `dt n x1 y1 z1 … xn yn zn` (SPEC §2).
+// spec (docs/io.md §Formats). Reads the hhi upper-body recordings, whose lines are
+// `dt n x1 y1 z1 … xn yn zn`.
 #pragma once
 
 #include <string>

@@ -1,5 +1,5 @@
-// The pose CSV format that every duet command reads and writes (SPEC §2 "Pose vector",
-// issue #2): a header `frame,time_s,<point>_x,<point>_y,<point>_z,…`, one row a frame, mm.
+// The pose CSV format that every duet command reads and writes (docs/io.md §Formats):
+// a header `frame,time_s,<point>_x,<point>_y,<point>_z,…`, one row a frame, mm.
 #pragma once
 
 #include <Eigen/Core>

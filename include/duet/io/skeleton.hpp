@@ -1,5 +1,5 @@
 // Skeletons and joint-angle motion (BVH, ASF/AMC) and the forward kinematics that turns them
-// into joint positions (SPEC §2: "from a skeleton format the points are the joint positions").
+// into joint positions (docs/io.md: from a skeleton format the points are the joint positions).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,4 @@
-// The text helpers every text reader shares (SPEC §2 "Input formats"): lines, fields, and the
+// The text helpers every text reader shares (docs/io.md §Number grammar): lines, fields, and the
 // one number grammar of BVH, ASF/AMC, TRC, pose CSV, point text, hhi annotations and
 // MOTChallenge files, so that "+1" or "1e-400" means the same in every format.
 #pragma once

@@ -1,5 +1,5 @@
 // Reader and writer for TRC marker files (PathFileType 4, the layout MotionBuilder imports and
-// the thesis exported its markers in) — issue #2.
+// the thesis exported its markers in, thesis Appendix B).
 #pragma once
 
 #include <filesystem>

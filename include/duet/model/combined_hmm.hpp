@@ -1,6 +1,7 @@
-// The combined HMM (SPEC §8 "Combined HMM", thesis §7.3–7.4): one Gaussian HMM per part of a split
-// motion (state counts given or chosen by BIC), joined block-diagonally with concatenated initial
-// probabilities, off-block transitions started at ε (SPEC fix), then Baum–Welch on A and π only.
+// The combined HMM (thesis §7.3–7.4; docs/model.md §Combined HMM): one Gaussian HMM per part of a
+// split motion (state counts given or chosen by BIC), joined block-diagonally with concatenated
+// initial probabilities, off-block transitions started at ε (a fix to the thesis), then Baum–Welch
+// on A and π only.
 #pragma once
 
 #include <Eigen/Core>
@@ -64,7 +65,7 @@ class CombinedHmm {
  public:
   CombinedHmm() = default;
 
-  /// Block-diagonal join (thesis eqs. 7.4.3–7.4.4 with SPEC's ε): A^u has A_k on its diagonal
+  /// Block-diagonal join (thesis eqs. 7.4.3–7.4.4 with the ε fix): A^u has A_k on its diagonal
   /// blocks and ε elsewhere, each row renormalised; π^u = (π_1, …, π_K) / K mixed with ε
   /// (π_i + ε) / (1 + n ε). Gaussians concatenated; all parts must have the same dims and
   /// covariance type (InvalidArgument otherwise).

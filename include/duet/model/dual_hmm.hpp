@@ -1,7 +1,7 @@
-// The dual-input HMM of a pair (A, B) — the character's response model (SPEC §6, thesis §6.2.2):
+// The dual-input HMM of a pair (A, B) — the character's response model (thesis §6.2.2):
 // λ_B by Baum–Welch on B's reduced poses; A's Gaussians from the same γ (eqs. 6.2.3–6.2.4);
 // training pairs clustered per state by least Mahalanobis distance under λ_B; room or A-relative
-// coordinates (SPEC §6 "Relative frame", beyond). Saved as model files of kind "dual".
+// coordinates (docs/model.md §Dual HMM). Saved as model files of kind "dual".
 #pragma once
 
 #include <Eigen/Core>
@@ -125,7 +125,7 @@ class DualHmm {
   /// Throws DimensionError / InvalidArgument when the parts disagree.
   explicit DualHmm(DualHmmParts parts);
 
-  /// Trains on pairs (SPEC §6). Throws InvalidArgument (options, mismatched pairs or point
+  /// Trains on pairs (thesis §6.2). Throws InvalidArgument (options, mismatched pairs or point
   /// names), NumericalError (too few frames, NaN).
   static DualHmm train(const std::vector<TrainingPair>& pairs, const DualHmmOptions& options,
                        DualHmmReport* report = nullptr);

@@ -1,6 +1,6 @@
 // PCA eigenmodel Θ = (μ, U, Λ) of pose vectors: fit on frames pooled from several clips, keep
 // the smallest k holding a share of the energy (thesis 90 % → k = 7), project y = Uᵀ(x − μ) and
-// reconstruct x = μ + U y (SPEC §4 "PCA eigenmodel", thesis §4.3.1, eq. 4.3.2–4.3.5).
+// reconstruct x = μ + U y (thesis §4.3.1, eqs. 4.3.2–4.3.5).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,6 +1,6 @@
-// The emission interface of every HMM (SPEC §4 "HMM", §6 dual model, §8 combined model): the
-// log-density of each frame under each state, and re-estimation from weighted frames. As in
-// mlpack's HMM<Distribution>, Baum–Welch and the kernels never know what the emission is.
+// The emission interface of every HMM (thesis §4.3.3; the dual model of §6.2, the combined model of
+// §7.3): the log-density of each frame under each state, and re-estimation from weighted frames. As
+// in mlpack's HMM<Distribution>, Baum–Welch and the kernels never know what the emission is.
 #pragma once
 
 #include <Eigen/Core>

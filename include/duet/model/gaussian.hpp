@@ -1,6 +1,6 @@
 // A multivariate Gaussian kept through its Cholesky factor (never an explicit inverse), with
-// the one named covariance regulariser every model uses (SPEC §4: "keep covariances positive
-// definite (a floor on eigenvalues)").
+// the one named covariance regulariser every model uses (docs/model.md §HMM: covariances are kept
+// positive definite by a floor on eigenvalues).
 #pragma once
 
 #include <Eigen/Cholesky>

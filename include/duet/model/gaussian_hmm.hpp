@@ -1,5 +1,5 @@
 // The Gaussian HMM of the motion model and Baum–Welch training on many sequences at once
-// (SPEC §4 "HMM", thesis §4.3.3–4.3.4): λ = (A, B, π) with one Gaussian a state, log-likelihood,
+// (thesis §4.3.3–4.3.4): λ = (A, B, π) with one Gaussian a state, log-likelihood,
 // posteriors, Viterbi, sampling, and conversion to and from the model file's JSON.
 #pragma once
 

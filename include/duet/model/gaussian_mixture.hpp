@@ -1,6 +1,6 @@
 // Gaussian mixture model on reduced pose vectors, fitted by EM with k-means++ initialisation,
-// the number of components given or chosen by BIC (SPEC §4 "GMM", thesis §4.3.2; BIC is
-// (beyond)). The HMM initialises its states from fit_gaussian_mixture.
+// the number of components given or chosen by BIC (thesis §4.3.2; BIC is beyond
+// the thesis). The HMM initialises its states from fit_gaussian_mixture.
 #pragma once
 
 #include <Eigen/Core>

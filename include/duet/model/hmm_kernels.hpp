@@ -1,4 +1,4 @@
-// The HMM kernels every model and decoder shares (SPEC §4 "HMM", §6 decoders; thesis §4.3.3):
+// The HMM kernels every model and decoder shares (thesis §4.3.3, the decoders of §6.3):
 // forward–backward, posteriors γ, expected transition counts Σξ, log-likelihood and the Viterbi
 // step, on log-probabilities only — the kernels never know what the emission is.
 #pragma once

@@ -1,4 +1,5 @@
-// The model file format (issue #3): versioned, self-describing, checksummed, written atomically.
+// The model file format (docs/model.md §Model files): versioned, self-describing, checksummed,
+// written atomically.
 // Layout: line 1 "DUET-MODEL <format version> <kind>", then one JSON document (every parameter,
 // numbers printed to round-trip exactly), then a last line "checksum fnv1a64 <16 hex digits>"
 // over everything before that line. Models (eigenspace, HMMs, dual, combined) convert themselves

@@ -1,8 +1,8 @@
 // The pictures the thesis draws of a motion model, computed from the model so they can be tested
 // and drawn by any front end: the frames in the plane of the first two eigen-dimensions with
 // each state's covariance ellipse and the transitions above 0.01 (thesis Figs. 4.8/4.11), the
-// eigen-energy curve (Fig. 5.6) and the transition matrix as an image (Figs. 7.10–7.11); SPEC
-// §10. `duet report` and `duet demo` put them on their page (web/src/report.js draws them).
+// eigen-energy curve (Fig. 5.6) and the transition matrix as an image (Figs. 7.10–7.11). `duet
+// report` and `duet demo` put them on their page (web/src/report.js draws them).
 #pragma once
 
 #include <Eigen/Core>

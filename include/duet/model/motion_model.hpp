@@ -1,6 +1,6 @@
-// The motion model of one person as `duet train hmm` writes it (SPEC §4): the PCA eigenspace,
+// The motion model of one person as `duet train hmm` writes it (thesis §4.3): the PCA eigenspace,
 // the Gaussian HMM on its coefficients, the point names and rate, and the frame the poses were
-// expressed in. The tracker loads it as its prior (SPEC §5); `duet score` evaluates it.
+// expressed in. The tracker loads it as its prior (thesis §5.3.5); `duet score` evaluates it.
 #pragma once
 
 #include <filesystem>
@@ -39,8 +39,8 @@ struct MotionModelOptions {
   GaussianHmmOptions hmm;
 };
 
-/// A motion model's eigenspace fitted on its own (the first half of train_motion_model, SPEC §4
-/// "PCA eigenmodel"), for models that train their HMM another way (the combined HMM, SPEC §8).
+/// A motion model's eigenspace fitted on its own (the first half of train_motion_model, thesis
+/// §4.3.1), for models that train their HMM another way (the combined HMM, thesis §7.4).
 /// Layout: `sequences[i]` is clip i's poses in `frame`, projected: frames × eigenspace.dims().
 struct FittedEigenspace {
   std::vector<std::string> points;

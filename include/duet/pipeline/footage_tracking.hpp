@@ -1,6 +1,6 @@
-// Tracking one person through a whole video or folder of frames (SPEC §5): the footage opened,
-// the background model trained, a TrackingSession run over every frame, the poses gathered —
-// what `duet track` and the Python module's duet.track do in one call.
+// Tracking one person through a whole video or folder of frames (thesis ch. 5; docs/pipeline.md):
+// the footage opened, the background model trained, a TrackingSession run over every frame, the
+// poses gathered — what `duet track` and the Python module's duet.track do in one call.
 #pragma once
 
 #include <filesystem>

@@ -1,7 +1,7 @@
-// The live loop (SPEC §10): for every video frame, in order, the tracked pose of the real person
-// A (a TrackingSession: silhouette, the region that follows A, the annealed particle filter),
-// B's answer from the streaming response decoder, and B composited into the frame — each stage
-// timed against the 33 ms budget of 30 frames/s. B's frame f is decided some frames after A's
+// The live loop (docs/pipeline.md): for every video frame, in order, the tracked pose of the real
+// person A (a TrackingSession: silhouette, the region that follows A, the annealed particle
+// filter), B's answer from the streaming response decoder, and B composited into the frame — each
+// stage timed against the 33 ms budget of 30 frames/s. B's frame f is decided some frames after A's
 // frame f arrived (the windowed decoder's look-ahead), so the loop holds the frames in between
 // and hands each composite out as soon as its B frame exists.
 #pragma once

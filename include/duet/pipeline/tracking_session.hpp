@@ -1,4 +1,4 @@
-// One person tracked through footage, frame in → pose out (SPEC §5, tracking on real footage):
+// One person tracked through footage, frame in → pose out (thesis §5.3; docs/pipeline.md):
 // the silhouette from a background model, the region that follows the person, the start (given,
 // or found from the first frames: automatic_start.hpp) and the annealed particle filter. What
 // `duet track`, the live loop and the Python module's duet.track run.

@@ -1,5 +1,5 @@
-// The body model of SPEC §3 as solid geometry: the 16 segments of a pose as truncated cones in
-// world millimetres, ready to be projected, rendered and sampled (SPEC §5, §7).
+// The body model (docs/body.md) as solid geometry: the 16 segments of a pose as truncated cones in
+// world millimetres, ready to be projected, rendered and sampled (docs/render.md).
 #pragma once
 
 #include <Eigen/Core>

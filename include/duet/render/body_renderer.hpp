@@ -1,4 +1,4 @@
-// Rendering the body model through a camera (SPEC §5 synthetic frames, §7 compositing):
+// Rendering the body model through a camera (thesis §5.3.6 synthetic frames, §6.4 compositing):
 // silhouette masks, depth, segment labels and Lambert-shaded colour of a set of truncated cones.
 #pragma once
 

@@ -1,7 +1,7 @@
-// Putting the character into the footage (SPEC §7, thesis §6.4; per-frame cost for the live loop
-// of SPEC §10): B's shaded cones drawn through the calibrated camera over a video frame, with a
-// soft ground shadow and occlusion by the tracked real person (depth from A's body model, mask
-// from A's silhouette).
+// Putting the character into the footage (thesis §6.4, docs/render.md §Compositing; per-frame
+// cost for the live loop of docs/pipeline.md): B's shaded cones drawn through the calibrated camera
+// over a video frame, with a soft ground shadow and occlusion by the tracked real person (depth
+// from A's body model, mask from A's silhouette).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
-// The image outline of a truncated cone seen through a Camera (SPEC §5: the "projected cone
-// outlines" the tracker samples edges on, and the regions it samples silhouettes in).
+// The image outline of a truncated cone seen through a Camera (docs/track.md §Energy: the
+// projected cone outlines the tracker samples edges on, and the regions it samples silhouettes in).
 #pragma once
 
 #include <Eigen/Core>

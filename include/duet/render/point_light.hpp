@@ -1,4 +1,4 @@
-// Point-light rendering (SPEC §6 "Perceptual study", thesis Fig. 6.20): the joints of one or two
+// Point-light rendering (thesis §6.7, Fig. 6.20): the joints of one or two
 // people drawn through a camera as discs on black, and a fixed camera that frames both people
 // over a whole clip, so that observers judge the motion from the points alone.
 #pragma once

@@ -1,5 +1,6 @@
-// The tracker's hot path (SPEC §5 weights): pixel points along the projected cone outlines
-// (edge term) and inside the projected cones (region term), allocation-free with a workspace.
+// The tracker's hot path (the weights of docs/track.md §Energy): pixel points along the projected
+// cone outlines (edge term) and inside the projected cones (region term), allocation-free with a
+// workspace.
 #pragma once
 
 #include <opencv2/core/types.hpp>

@@ -1,5 +1,5 @@
-// One-dimensional grey-scale morphology with a flat structuring element (SPEC §8 "Peaks", thesis
-// §7.2, Fig. 7.5): erosion, dilation, opening and the top-hat f − opening(f) that picks out peaks
+// One-dimensional grey-scale morphology with a flat structuring element (thesis §7.2,
+// Fig. 7.5): erosion, dilation, opening and the top-hat f − opening(f) that picks out peaks
 // narrower than the element from the error-difference curve.
 #pragma once
 

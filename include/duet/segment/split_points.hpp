@@ -1,4 +1,4 @@
-// Where to split a complex motion (SPEC §8 "Error curves", "Peaks"; thesis §7.2): the difference
+// Where to split a complex motion (thesis §7.2; docs/segment.md): the difference
 // between the standard and the windowed decoders' per-frame errors on a long trial, its top-hat,
 // the peaks above a threshold as split points, and the parts of the sequence between them.
 #pragma once
@@ -14,7 +14,7 @@
 
 namespace duet {
 
-/// Per-frame errors (mm, mean over B's points of the Euclidean distance to the real B, SPEC §6.6)
+/// Per-frame errors (mm, mean over B's points of the Euclidean distance to the real B, thesis §6.6)
 /// of the response with the standard and with the windowed decoder, and
 /// `difference(t)` = standard(t) − windowed(t), thesis e(t). All have one entry per frame.
 struct ErrorCurves {
@@ -67,8 +67,8 @@ struct SplitResult {
 SplitResult find_split_points(const Eigen::Ref<const Eigen::VectorXd>& curve,
                               const SplitOptions& options);
 
-/// The error curves of a pair and the splits of their difference (the whole of SPEC §8's
-/// splitting, at the model's rate: `pair` must already be at model.parts().fps).
+/// The error curves of a pair and the splits of their difference (the whole of thesis
+/// §7.2's splitting, at the model's rate: `pair` must already be at model.parts().fps).
 struct PairSplit {
   ErrorCurves curves;
   SplitResult split;

@@ -1,4 +1,4 @@
-// The annealed particle filter of SPEC §5 (thesis §5.2; Deutscher, Blake & Reid 2000), written
+// The annealed particle filter (thesis §5.2; Deutscher, Blake & Reid 2000), written
 // against an abstract particle model so the same annealing serves the body tracker and the toy
 // likelihoods of the tests. The body-specific model (state layout, HMM prior, image energy)
 // lives in body_tracker.hpp.

@@ -1,6 +1,6 @@
-// Starting a track with no known first pose (SPEC §5, tracking on real footage): the person's
-// ground position from the silhouette's foot point through the calibrated camera (the ray of
-// the blob's lowest pixels meets the floor y = 0), the heading from the direction that foot
+// Starting a track with no known first pose (beyond the thesis; docs/track.md §Start-up): the
+// person's ground position from the silhouette's foot point through the calibrated camera (the ray
+// of the blob's lowest pixels meets the floor y = 0), the heading from the direction that foot
 // point moves over the first frames, or, for a person who stands still, the best of a few
 // headings and HMM states by the tracker's own energy.
 #pragma once

@@ -1,4 +1,4 @@
-// Tracking a person's 3D pose in single-camera video (SPEC §5, thesis §5.2–5.3): the body
+// Tracking a person's 3D pose in single-camera video (thesis §5.2–5.3; docs/track.md): the body
 // model's particle state, its image energy from edges and silhouette, the HMM motion prior, and
 // the per-frame annealed search. Built on the generic AnnealedParticleFilter.
 #pragma once
@@ -77,24 +77,24 @@ struct BodyTrackerOptions {
   /// 0 gives the thesis's weight exactly.
   double coverage_weight = 1.0;
   /// Factor of the HMM state's −log-density (Mahalanobis² / 2) in the energy; 0 = no prior term
-  /// (the default, beyond SPEC: the HMM still moves the particles through predict()). The states
-  /// are fitted to a few dozen training frames each and are far narrower than a new performance
-  /// of the same motion (some axes 12–30 units against the 134–311 the eigenspace spans), so a
-  /// held-out pose lies 10+ σ from every state (Mahalanobis² 300–660 at the bottom of the
-  /// demo's squat) and even a weight of 0.002 lets the term outweigh the image: the track keeps
-  /// a standing state's pose and slides it away from the camera instead (issue #5; README).
+  /// (the default, beyond the thesis: the HMM still moves the particles through predict()). The
+  /// states are fitted to a few dozen training frames each and are far narrower than a new
+  /// performance of the same motion (some axes 12–30 units against the 134–311 the eigenspace
+  /// spans), so a held-out pose lies 10+ σ from every state (Mahalanobis² 300–660 at the bottom of
+  /// the demo's squat) and even a weight of 0.002 lets the term outweigh the image: the track keeps
+  /// a standing state's pose and slides it away from the camera instead (docs/track.md §Energy).
   double prior_weight = 0.0;
   /// Between frames the coefficients move this fraction of the way to the successor state's
-  /// mean (the HMM prior of SPEC §5); 0 switches the pull off.
+  /// mean (the HMM prior, docs/track.md §Motion prior); 0 switches the pull off.
   double prior_pull = 0.3;
   bool use_hmm_prior = true;  ///< false: no successor-state draws, no pull, no prior term
-  /// (beyond SPEC) Factor of a ground-contact term: ((lowest foot vertex's height − its height
+  /// (beyond) Factor of a ground-contact term: ((lowest foot vertex's height − its height
   /// in the initial state) / 100 mm)². A standing or walking person keeps a foot on the floor;
   /// with the height so tied down, the image row of the feet fixes the depth along the ray,
   /// the axis one camera sees worst. 0.1 measured best over the held-out CMU trials and the
-  /// demo (README, issue #5); 0 = the thesis's energy. Not for jumps.
+  /// demo (docs/track.md §Energy); 0 = the thesis's energy. Not for jumps.
   double ground_weight = 0.1;
-  /// (beyond SPEC) Factor of the foot term, ρ(Δ / foot_scale_mm): Δ is how far (mm, along the
+  /// (beyond) Factor of the foot term, ρ(Δ / foot_scale_mm): Δ is how far (mm, along the
   /// floor in the direction the camera sees the foot) the floor point seen through the lowest
   /// point of the body's projected outline lies behind the floor point seen through the
   /// silhouette's foot pixel (TrackingObservation::foot_px). With a calibrated camera and a
@@ -127,7 +127,7 @@ struct BodyTrackerOptions {
   double max_ground_speed_mm_s = 3000.0;
   double sigma_height_mm = 10.0;
   double sigma_heading_rad = 0.15;
-  /// (beyond SPEC) Diffusion of the size at the first layer. A person's size does not change,
+  /// (beyond) Diffusion of the size at the first layer. A person's size does not change,
   /// but the start only guesses it from the silhouette's height, so the filter refines it
   /// slowly; kept in [min_scale, max_scale]. 0 holds the size at the start's.
   double sigma_scale = 0.01;

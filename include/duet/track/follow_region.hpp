@@ -1,5 +1,5 @@
-// The image region a tracked person can be in at the next frame (SPEC §5 tracking on real
-// footage; issue #5 "an ROI that follows the person"): the outline of the current estimate,
+// The image region a tracked person can be in at the next frame (beyond the thesis;
+// docs/track.md §Region): the outline of the current estimate,
 // grown on every side. Foreground outside it — other pedestrians — is not the tracked person.
 #pragma once
 #include <opencv2/core/types.hpp>

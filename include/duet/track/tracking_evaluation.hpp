@@ -1,4 +1,4 @@
-// Measuring the tracker on synthetic frames (SPEC §5 "Synthetic frames", thesis §5.3.6): a
+// Measuring the tracker on synthetic frames (thesis §5.3.6; docs/track.md §Evaluation): a
 // held-out mocap clip is given a body that is not the tracker's (stature, limb lengths, cone
 // radii), rendered through a known camera (exact ray-cast silhouettes and shaded frames),
 // tracked from a start found in the frames themselves (or, as the thesis, from its true first

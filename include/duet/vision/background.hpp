@@ -1,4 +1,4 @@
-// Background subtraction for the tracker's silhouettes (SPEC §5, thesis §5.3.4): Horprasert,
+// Background subtraction for the tracker's silhouettes (thesis §5.3.4): Horprasert,
 // Harwood & Davis (1999), "A statistical approach for real-time robust background subtraction
 // and shadow detection", and OpenCV's MOG2 behind the same interface for comparison.
 #pragma once

@@ -1,4 +1,4 @@
-// The camera model of SPEC §5 (thesis §5.3.2): pinhole with OpenCV's distortion, world in
+// The camera model (thesis §5.3.2; docs/vision.md): pinhole with OpenCV's distortion, world in
 // millimetres, ground plane y = 0; the camera file format; Zhang calibration; Tsai import.
 #pragma once
 

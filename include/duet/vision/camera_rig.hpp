@@ -1,5 +1,5 @@
 // Making cameras without a calibration: a pinhole placed in the world and aimed at a point, for
-// synthetic frames and tests (SPEC §5.3.6 "render … with a known camera").
+// synthetic frames and tests (thesis §5.3.6: rendered through a known camera).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,7 +1,7 @@
-// Reading frames for the vision stage (SPEC §5): from a video file OpenCV can decode, or from a
-// folder of images taken in name order. Errors name the file; nothing is silently skipped.
-// Writing the videos every command makes (SPEC §7 "Output MP4"): one writer, one codec choice,
-// written to a temporary name and renamed when complete.
+// Reading frames for the vision stage (docs/vision.md §Video): from a video file OpenCV can decode,
+// or from a folder of images taken in name order. Errors name the file; nothing is silently
+// skipped. Writing the videos every command makes (docs/vision.md §Video): one writer, one codec
+// choice, written to a temporary name and renamed when complete.
 #pragma once
 
 #include <filesystem>

@@ -1,4 +1,4 @@
-// Vega-Lite specifications of the duet report's charts (issue #6, SPEC §10); the data are
+// Vega-Lite specifications of the duet report's charts (docs/cli.md §Pages); the data are
 // computed in C++ (src/cli/report_page.cpp) and arrive in DUET_DATA.
 
 const SCHEMA = 'https://vega.github.io/schema/vega-lite/v6.json';  // an identifier, never fetched

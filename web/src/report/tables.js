@@ -1,4 +1,4 @@
-// Headline-metric tables of the duet report (issue #6, SPEC §10): any JSON the eval commands
+// Headline-metric tables of the duet report (docs/cli.md §Pages): any JSON the eval commands
 // print becomes plain HTML tables — an object of scalars a two-column table, an object of
 // objects (or an array of objects) a table with one row each, deeper nesting flattened to
 // dotted column names. Long arrays (per-frame curves) are summarised; the charts show them.

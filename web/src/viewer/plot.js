@@ -1,4 +1,4 @@
-// The error curve under the viewer (SPEC §10, issue #6): every error series against the frame
+// The error curve under the viewer (docs/cli.md §Pages): every error series against the frame
 // number, drawn by uPlot, with a line at the frame being shown; a click or drag on it seeks.
 import uPlot from 'uplot';
 

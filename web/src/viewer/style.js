@@ -1,4 +1,4 @@
-// The viewer page's CSS (SPEC §10, issue #6), kept in a .js module so that cmake/DuetWeb.cmake's
+// The viewer page's CSS (docs/cli.md §Pages), kept in a .js module so that cmake/DuetWeb.cmake's
 // dependency glob (web/src/*.js) rebuilds the bundle when it changes. uPlot's own CSS is added
 // beside it from node_modules (see viewer.js).
 export const viewerCss = `
