@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Held-out tracking accuracy (docs/track.md §Evaluation): trains a body-frame HMM on three CMU trials and runs
+# Held-out tracking accuracy (docs/track.md §Evaluation): trains a body-frame HMM on three CMU
+# trials and runs
 # `duet eval track` on the fourth (18_01, and 19_01 the other way round) under the standard
 # conditions (bodies other than the tracker's: stature, limb lengths and cone radii seeded per
 # row; oblique, side-on near-horizontal, high and rear views; 2 % silhouette noise; the
