@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # Held-out tracking accuracy (docs/track.md §Evaluation): trains a body-frame HMM on three CMU
-# trials and runs
-# `duet eval track` on the fourth (18_01, and 19_01 the other way round) under the standard
-# conditions (bodies other than the tracker's: stature, limb lengths and cone radii seeded per
+# trials and runs `duet eval track` on the fourth (18_01, and 19_01 the other way round) under the
+# standard conditions (bodies other than the tracker's: stature, limb lengths and cone radii seeded per
 # row; oblique, side-on near-horizontal, high and rear views; 2 % silhouette noise; the
 # tracker's own body as one row), started from the frames themselves (no true first pose), at
 # 10 × 256, seeds 1..SEEDS. Then the thesis's setting for comparison: the tracker's own body,
