@@ -3,13 +3,20 @@
 //   thesis:      1600 frames in 7 sequences, 7 dims, 60 states, full covariance
 //   corpus:      100 sequences × 1000 frames, 7 dims, 60 states, full (1 and 2 threads)
 //   many states: 10 sequences × 1000 frames, 7 dims, 200 states, diagonal
-// Rates are frames per second ("frames/s"); "ms/iter" is one Baum–Welch iteration.
+// Rates are frames per second ("frames/s"); "ms/iter" is one Baum–Welch iteration;
+// BM_BaumWelchPeakMemory's "peak MiB" is how far one baum_welch call raises the resident set.
 #include <benchmark/benchmark.h>
+#include <malloc.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <fstream>
+#include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "duet/model/gaussian_hmm.hpp"
@@ -38,7 +45,6 @@ constexpr Size kSizes[] = {
 struct Problem {
   GaussianHmm model;
   std::vector<MatrixXd> sequences;
-  std::vector<MatrixXd> log_b;  // per sequence, T × n under `model`
 };
 
 // A model whose states sit at random points (spread 3) with random SPD covariances and a
@@ -68,16 +74,24 @@ const Problem& problem(int index) {
   A.array().colwise() /= A.rowwise().sum().array();
   slot = std::make_unique<Problem>(Problem{GaussianHmm(VectorXd::Constant(s.states, 1.0 / s.states),
                                                        A, GaussianEmission(states, s.covariance)),
-                                           {},
                                            {}});
   for (int k = 0; k < s.sequences; ++k) {
     const int frames = s.frames_per_sequence > 0
                            ? s.frames_per_sequence
                            : s.total_frames / s.sequences + (k < s.total_frames % s.sequences);
     slot->sequences.push_back(slot->model.sample(frames, rng).frames);
-    slot->log_b.push_back(slot->model.emission().log_likelihoods(slot->sequences.back()));
   }
   return *slot;
+}
+
+// A "kB" field of /proc/self/status, in MiB.
+std::optional<double> status_mib(const std::string& field) {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind(field + ":", 0) == 0) return std::stod(line.substr(field.size() + 1)) / 1024.0;
+  }
+  return std::nullopt;
 }
 
 // One Baum–Welch iteration (an E-step and an M-step) timed exactly: baum_welch with
@@ -124,6 +138,61 @@ void BM_BaumWelch(benchmark::State& state) {
   state.counters["frames/s"] = frames * iterations / wall;
   state.counters["ms/iter"] = 1e3 * wall / iterations;
   state.counters["cpu ms/iter"] = 1e3 * cpu / iterations;
+}
+
+// The memory one baum_welch call (one iteration) holds at its peak: "peak MiB" is the rise of the
+// resident set (VmHWM after /proc/self/clear_refs, Linux) over what the process held before, in
+// a forked child so that nothing here changes the timed benchmarks. The child first hands every
+// free heap page back to the OS (malloc_trim) and fixes glibc's mmap threshold at 64 KiB, so
+// that memory the call reuses from earlier benchmarks is counted when touched and each buffer of
+// 64 KiB or more comes fresh from the OS and goes back when freed. "gamma MiB" is one copy of
+// the posteriors γ, frames × states doubles, for scale.
+void BM_BaumWelchPeakMemory(benchmark::State& state) {
+  const Problem& p = problem(static_cast<int>(state.range(0)));
+  const Size& s = kSizes[state.range(0)];
+  for (auto _ : state) {
+    int channel[2];
+    if (pipe(channel) != 0) {
+      state.SkipWithError("pipe failed");
+      return;
+    }
+    const pid_t child = fork();
+    if (child == 0) {
+      close(channel[0]);
+      double peak = -1.0;
+      const bool fixed = mallopt(M_MMAP_THRESHOLD, 64 << 10) == 1;
+      malloc_trim(0);
+      std::ofstream clear("/proc/self/clear_refs");
+      clear << "5";
+      clear.flush();
+      const std::optional<double> resident = status_mib("VmRSS");
+      if (fixed && clear.good() && resident) {
+        BaumWelchOptions options;
+        options.max_iterations = 1;
+        options.threads = static_cast<int>(state.range(1));
+        Eigen::VectorXd initial = p.model.initial();
+        Eigen::MatrixXd transition = p.model.transition();
+        GaussianEmission emission = p.model.emission();
+        baum_welch(p.sequences, initial, transition, emission, options);
+        if (const std::optional<double> high = status_mib("VmHWM")) peak = *high - *resident;
+      }
+      const bool sent = write(channel[1], &peak, sizeof peak) == sizeof peak;
+      _exit(sent ? 0 : 1);
+    }
+    close(channel[1]);
+    double peak = -1.0;
+    const bool received = child > 0 && read(channel[0], &peak, sizeof peak) == sizeof peak;
+    close(channel[0]);
+    int status = 0;
+    if (child > 0) waitpid(child, &status, 0);
+    if (!received || peak < 0.0) {
+      state.SkipWithError("peak resident memory not measurable here (needs Linux and glibc)");
+      return;
+    }
+    state.counters["peak MiB"] = peak;
+  }
+  state.counters["gamma MiB"] =
+      static_cast<double>(s.total_frames) * s.states * sizeof(double) / (1 << 20);
 }
 
 // Baseline: the same iteration with textbook log-space forward–backward (per-element log_add
@@ -178,11 +247,15 @@ void BM_ViterbiKernel(benchmark::State& state) {
   const std::size_t sequences = std::min<std::size_t>(p.sequences.size(), state.range(1));
   const VectorXd log_pi = p.model.log_initial();
   const MatrixXd log_A = p.model.log_transition();
+  std::vector<MatrixXd> log_b;  // per sequence, T × n under the model
   double frames = 0;
-  for (std::size_t k = 0; k < sequences; ++k) frames += static_cast<double>(p.log_b[k].rows());
+  for (std::size_t k = 0; k < sequences; ++k) {
+    log_b.push_back(p.model.emission().log_likelihoods(p.sequences[k]));
+    frames += static_cast<double>(log_b.back().rows());
+  }
   for (auto _ : state) {
     for (std::size_t k = 0; k < sequences; ++k) {
-      benchmark::DoNotOptimize(Decode(log_pi, log_A, p.log_b[k]));
+      benchmark::DoNotOptimize(Decode(log_pi, log_A, log_b[k]));
     }
   }
   state.counters["frames/s"] = benchmark::Counter(frames * static_cast<double>(state.iterations()),
@@ -210,6 +283,13 @@ BENCHMARK(BM_BaumWelch)
     ->Args({2, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseManualTime();
+BENCHMARK(BM_BaumWelchPeakMemory)
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Args({2, 1})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BaumWelchTextbook)
     ->Args({0, 7})
     ->Args({1, 5})
