@@ -4,9 +4,11 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define DUET_HAVE_AVX2_PATH 1
@@ -49,7 +51,9 @@ namespace avx2 {
 #define DUET_TARGET __attribute__((target("avx2,fma")))
 #define VEC __m256d
 #define W 4
+#define REGS 16
 #define JMAX 2
+#define BMAX 2
 #define VZERO() _mm256_setzero_pd()
 #define VLOAD(p) _mm256_loadu_pd(p)
 #define VSTORE(p, v) _mm256_storeu_pd((p), (v))
@@ -64,7 +68,9 @@ namespace avx512 {
 #define DUET_TARGET __attribute__((target("avx512f,avx2,fma")))
 #define VEC __m512d
 #define W 8
+#define REGS 32
 #define JMAX 4
+#define BMAX 4
 #define VZERO() _mm512_setzero_pd()
 #define VLOAD(p) _mm512_loadu_pd(p)
 #define VSTORE(p, v) _mm512_storeu_pd((p), (v))
@@ -167,23 +173,40 @@ DUET_AVX2 void row_max_avx2(const double* in, Index rows, Index cols, Index ld, 
   }
 }
 
+// 4 × 4 tile: rows r..r+3 of columns c..c+3 of `in` become rows c..c+3 of columns r..r+3 of
+// `out`.
+DUET_AVX2 void transpose_tile(const double* in, Index ld_in, double* out, Index ld_out, Index r,
+                              Index c) {
+  __m256d v0 = _mm256_loadu_pd(in + r + c * ld_in);
+  __m256d v1 = _mm256_loadu_pd(in + r + (c + 1) * ld_in);
+  __m256d v2 = _mm256_loadu_pd(in + r + (c + 2) * ld_in);
+  __m256d v3 = _mm256_loadu_pd(in + r + (c + 3) * ld_in);
+  transpose4(v0, v1, v2, v3);
+  _mm256_storeu_pd(out + c + r * ld_out, v0);
+  _mm256_storeu_pd(out + c + (r + 1) * ld_out, v1);
+  _mm256_storeu_pd(out + c + (r + 2) * ld_out, v2);
+  _mm256_storeu_pd(out + c + (r + 3) * ld_out, v3);
+}
+
+// Eight rows of `in` a pass, so each pass reads whole cache lines of its columns and writes
+// eight contiguous runs of `out` (walking `out`'s rows across instead would put a long stride,
+// a γ of many frames, between neighbouring writes, and those lines conflict in the cache).
 DUET_AVX2 void transpose_avx2(const double* in, Index rows, Index cols, Index ld_in, double* out,
                               Index ld_out) {
   Index r = 0;
-  for (; r + 4 <= rows; r += 4) {
+  for (; r + 8 <= rows; r += 8) {
     Index c = 0;
     for (; c + 4 <= cols; c += 4) {
-      // Columns c..c+3 of `in` (4 rows each) become rows c..c+3 of `out`'s columns r..r+3.
-      __m256d v0 = _mm256_loadu_pd(in + r + c * ld_in);
-      __m256d v1 = _mm256_loadu_pd(in + r + (c + 1) * ld_in);
-      __m256d v2 = _mm256_loadu_pd(in + r + (c + 2) * ld_in);
-      __m256d v3 = _mm256_loadu_pd(in + r + (c + 3) * ld_in);
-      transpose4(v0, v1, v2, v3);
-      _mm256_storeu_pd(out + c + r * ld_out, v0);
-      _mm256_storeu_pd(out + c + (r + 1) * ld_out, v1);
-      _mm256_storeu_pd(out + c + (r + 2) * ld_out, v2);
-      _mm256_storeu_pd(out + c + (r + 3) * ld_out, v3);
+      transpose_tile(in, ld_in, out, ld_out, r, c);
+      transpose_tile(in, ld_in, out, ld_out, r + 4, c);
     }
+    for (; c < cols; ++c) {
+      for (Index u = r; u < r + 8; ++u) out[c + u * ld_out] = in[u + c * ld_in];
+    }
+  }
+  for (; r + 4 <= rows; r += 4) {
+    Index c = 0;
+    for (; c + 4 <= cols; c += 4) transpose_tile(in, ld_in, out, ld_out, r, c);
     for (; c < cols; ++c) {
       for (Index u = r; u < r + 4; ++u) out[c + u * ld_out] = in[u + c * ld_in];
     }
@@ -196,43 +219,42 @@ DUET_AVX2 void transpose_avx2(const double* in, Index rows, Index cols, Index ld
 
 }  // namespace
 
-void matvec(const double* M, Index rows, Index cols, Index ld, const double* x, double* y) {
+void matvec_batch(const double* M, Index rows, Index cols, Index ld, Index count,
+                  const double* const* x, const double* const* e, double* const* y, double* sums) {
   assert(rows % 8 == 0);
 #ifdef DUET_HAVE_AVX2_PATH
   switch (level()) {
     case Level::Avx512:
-      avx512::matvec_impl(M, rows, cols, ld, x, nullptr, y);
+      avx512::matvec_impl(M, rows, cols, ld, count, x, e, y, sums);
       return;
     case Level::Avx2:
-      avx2::matvec_impl(M, rows, cols, ld, x, nullptr, y);
+      avx2::matvec_impl(M, rows, cols, ld, count, x, e, y, sums);
       return;
     case Level::Portable:
       break;
   }
 #endif
-  Eigen::Map<Eigen::VectorXd>(y, rows).noalias() =
-      ConstMap(M, rows, cols, Eigen::OuterStride<>(ld)) *
-      Eigen::Map<const Eigen::VectorXd>(x, cols);
+  // One product a vector: Eigen's order for a matrix–vector product depends only on the sizes.
+  const ConstMap matrix(M, rows, cols, Eigen::OuterStride<>(ld));
+  for (Index b = 0; b < count; ++b) {
+    Eigen::Map<Eigen::VectorXd> out(y[b], rows);
+    out.noalias() = matrix * Eigen::Map<const Eigen::VectorXd>(x[b], cols);
+    if (e != nullptr) {
+      out.array() *= Eigen::Map<const Eigen::ArrayXd>(e[b], rows);
+      sums[b] = out.sum();
+    }
+  }
+}
+
+void matvec(const double* M, Index rows, Index cols, Index ld, const double* x, double* y) {
+  matvec_batch(M, rows, cols, ld, 1, &x, nullptr, &y, nullptr);
 }
 
 double matvec_times(const double* M, Index rows, Index cols, Index ld, const double* x,
                     const double* e, double* y) {
-  assert(rows % 8 == 0);
-#ifdef DUET_HAVE_AVX2_PATH
-  switch (level()) {
-    case Level::Avx512:
-      return avx512::matvec_impl(M, rows, cols, ld, x, e, y);
-    case Level::Avx2:
-      return avx2::matvec_impl(M, rows, cols, ld, x, e, y);
-    case Level::Portable:
-      break;
-  }
-#endif
-  Eigen::Map<Eigen::VectorXd> out(y, rows);
-  out.noalias() = ConstMap(M, rows, cols, Eigen::OuterStride<>(ld)) *
-                  Eigen::Map<const Eigen::VectorXd>(x, cols);
-  out.array() *= Eigen::Map<const Eigen::ArrayXd>(e, rows);
-  return out.sum();
+  double sum = 0.0;
+  matvec_batch(M, rows, cols, ld, 1, &x, &e, &y, &sum);
+  return sum;
 }
 
 void exp_shifted_transposed(const double* in, Index rows, Index cols, Index ld_in,

@@ -25,6 +25,12 @@ void matvec(const double* M, Index rows, Index cols, Index ld, const double* x, 
 double matvec_times(const double* M, Index rows, Index cols, Index ld, const double* x,
                     const double* e, double* y);
 
+/// matvec (e null) or matvec_times (sums[b] the sum) on `count` vectors at once: y[b] = M x[b]
+/// (∘ e[b]). Each y[b] is bit-identical to a call on x[b] alone, so callers may group vectors as
+/// they like; grouped, every load of M serves several vectors. No y[b] may alias an x or e.
+void matvec_batch(const double* M, Index rows, Index cols, Index ld, Index count,
+                  const double* const* x, const double* const* e, double* const* y, double* sums);
+
 /// out(j, t) = exp(in(t, j) − shift(t)): in is column-major rows × cols (leading dimension
 /// ld_in), out column-major cols × rows (leading dimension ld_out ≥ cols), so frames become
 /// columns. Arguments below −708 (where exp leaves the normal range) give 0. Accurate to about

@@ -1,115 +1,94 @@
 // The vectorised kernels of simd_kernels.cpp, written once and compiled twice (AVX2/FMA with
 // 4 doubles a register, AVX-512 with 8) by including this file with the macros DUET_TARGET,
-// VEC, W (doubles a register), VZERO, VLOAD, VSTORE, VSET1, VFMA, VMUL, VADD and JMAX (columns
-// sharing loads in outer_accumulate, limited by the register count) defined. It undefines them
-// at its end, so the next instantiation starts clean.
+// VEC, W (doubles a register), REGS (vector registers), VZERO, VLOAD, VSTORE, VSET1, VFMA, VMUL,
+// VADD, JMAX (columns sharing loads in outer_accumulate, limited by the register count) and BMAX
+// (vectors sharing loads in matvec) defined. It undefines them at its end, so the next
+// instantiation starts clean.
 
-// y[0 .. W·R) = Σ_c x(c) M(0 .. W·R, c): R accumulators held in registers over all columns.
-template <int R>
-DUET_TARGET void matvec_rows(const double* M, Index cols, Index ld, const double* x, double* y) {
-  VEC acc[R];
-  for (int r = 0; r < R; ++r) acc[r] = VZERO();
+// For B vectors x_b at once: y_b[row0 .. row0 + W·R) = Σ_c x_b(c) M(0 .. W·R, c), each load of M
+// serving all B. Every (row, b) has its own accumulator, summed over c in increasing order, so a
+// vector gets the same bits whichever others share its pass. With e, y_b ∘= e_b and y_b's
+// vectors are added in row order into lanes[b·W .. b·W + W) (the fixed-order sum).
+template <int R, int B>
+DUET_TARGET void matvec_rows(const double* M, Index cols, Index ld, const double* const* x,
+                             const double* const* e, double* const* y, Index row0, double* lanes) {
+  VEC acc[B][R];
+  for (int b = 0; b < B; ++b)
+    for (int r = 0; r < R; ++r) acc[b][r] = VZERO();
+  const double* xs[B];
+  for (int b = 0; b < B; ++b) xs[b] = x[b];
   for (Index c = 0; c < cols; ++c) {
-    const VEC xc = VSET1(x[c]);
+    VEC xc[B];
+    for (int b = 0; b < B; ++b) xc[b] = VSET1(xs[b][c]);
     const double* column = M + c * ld;
-    for (int r = 0; r < R; ++r) acc[r] = VFMA(VLOAD(column + W * r), xc, acc[r]);
+    for (int r = 0; r < R; ++r) {
+      const VEC m = VLOAD(column + W * r);
+      for (int b = 0; b < B; ++b) acc[b][r] = VFMA(m, xc[b], acc[b][r]);
+    }
   }
-  for (int r = 0; r < R; ++r) VSTORE(y + W * r, acc[r]);
-}
-
-// The same with y ∘= e, adding y's lanes into `lanes` (W doubles) for a fixed-order sum.
-template <int R>
-DUET_TARGET void matvec_rows_times(const double* M, Index cols, Index ld, const double* x,
-                                   const double* e, double* y, double* lanes) {
-  VEC acc[R];
-  for (int r = 0; r < R; ++r) acc[r] = VZERO();
-  for (Index c = 0; c < cols; ++c) {
-    const VEC xc = VSET1(x[c]);
-    const double* column = M + c * ld;
-    for (int r = 0; r < R; ++r) acc[r] = VFMA(VLOAD(column + W * r), xc, acc[r]);
-  }
-  VEC sum = VLOAD(lanes);
-  for (int r = 0; r < R; ++r) {
-    const VEC v = VMUL(acc[r], VLOAD(e + W * r));
-    VSTORE(y + W * r, v);
-    sum = VADD(sum, v);
-  }
-  VSTORE(lanes, sum);
-}
-
-// Splits the rows into runs of at most 8 registers, as equal as possible, so every run keeps
-// enough independent accumulators to hide the FMA latency. Returns Σ y when e is given.
-DUET_TARGET double matvec_impl(const double* M, Index rows, Index cols, Index ld, const double* x,
-                               const double* e, double* y) {
-  double lanes[W] = {};
-  const Index vectors = rows / W;
-  const Index parts = (vectors + 7) / 8;
-  Index begin = 0;
-  for (Index p = 0; p < parts; ++p) {
-    const Index size = vectors / parts + (p < vectors % parts ? 1 : 0);
-    const double* block = M + W * begin;
-    double* out = y + W * begin;
+  for (int b = 0; b < B; ++b) {
+    double* out = y[b] + row0;
     if (e == nullptr) {
-      switch (size) {
-        case 1:
-          matvec_rows<1>(block, cols, ld, x, out);
-          break;
-        case 2:
-          matvec_rows<2>(block, cols, ld, x, out);
-          break;
-        case 3:
-          matvec_rows<3>(block, cols, ld, x, out);
-          break;
-        case 4:
-          matvec_rows<4>(block, cols, ld, x, out);
-          break;
-        case 5:
-          matvec_rows<5>(block, cols, ld, x, out);
-          break;
-        case 6:
-          matvec_rows<6>(block, cols, ld, x, out);
-          break;
-        case 7:
-          matvec_rows<7>(block, cols, ld, x, out);
-          break;
-        default:
-          matvec_rows<8>(block, cols, ld, x, out);
-          break;
-      }
+      for (int r = 0; r < R; ++r) VSTORE(out + W * r, acc[b][r]);
     } else {
-      const double* eb = e + W * begin;
-      switch (size) {
-        case 1:
-          matvec_rows_times<1>(block, cols, ld, x, eb, out, lanes);
-          break;
-        case 2:
-          matvec_rows_times<2>(block, cols, ld, x, eb, out, lanes);
-          break;
-        case 3:
-          matvec_rows_times<3>(block, cols, ld, x, eb, out, lanes);
-          break;
-        case 4:
-          matvec_rows_times<4>(block, cols, ld, x, eb, out, lanes);
-          break;
-        case 5:
-          matvec_rows_times<5>(block, cols, ld, x, eb, out, lanes);
-          break;
-        case 6:
-          matvec_rows_times<6>(block, cols, ld, x, eb, out, lanes);
-          break;
-        case 7:
-          matvec_rows_times<7>(block, cols, ld, x, eb, out, lanes);
-          break;
-        default:
-          matvec_rows_times<8>(block, cols, ld, x, eb, out, lanes);
-          break;
+      const double* eb = e[b] + row0;
+      VEC sum = VLOAD(lanes + W * b);
+      for (int r = 0; r < R; ++r) {
+        const VEC v = VMUL(acc[b][r], VLOAD(eb + W * r));
+        VSTORE(out + W * r, v);
+        sum = VADD(sum, v);
+      }
+      VSTORE(lanes + W * b, sum);
+    }
+  }
+}
+
+using MatvecRows = void (*)(const double*, Index, Index, const double* const*, const double* const*,
+                            double* const*, Index, double*);
+
+// Row registers per pass for B vectors: as many as leave room for the B broadcasts and a load in
+// the REGS vector registers, at most 8 (enough independent accumulators to hide FMA latency).
+constexpr int rows_for(int B) { return std::min(8, (REGS - 3 - B) / B); }
+
+template <int B, std::size_t... R>
+constexpr std::array<MatvecRows, sizeof...(R)> matvec_table(std::index_sequence<R...>) {
+  return {&matvec_rows<static_cast<int>(R) + 1, B>...};
+}
+
+template <std::size_t... B>
+constexpr std::array<std::array<MatvecRows, 8>, sizeof...(B)> matvec_tables(
+    std::index_sequence<B...>) {
+  return {matvec_table<static_cast<int>(B) + 1>(std::make_index_sequence<8>())...};
+}
+
+// y_b = M x_b (∘ e_b) for `count` vectors, BMAX at a time; rows split into runs of at most
+// rows_for(B) registers, as equal as possible. sums[b] = Σ y_b when e is given.
+DUET_TARGET void matvec_impl(const double* M, Index rows, Index cols, Index ld, Index count,
+                             const double* const* x, const double* const* e, double* const* y,
+                             double* sums) {
+  static constexpr auto kTables = matvec_tables(std::make_index_sequence<BMAX>());
+  const Index vectors = rows / W;
+  for (Index b0 = 0; b0 < count; b0 += BMAX) {
+    const int B = static_cast<int>(std::min<Index>(BMAX, count - b0));
+    const Index most = rows_for(B);
+    const Index parts = (vectors + most - 1) / most;
+    double lanes[BMAX * W] = {};
+    Index begin = 0;
+    for (Index p = 0; p < parts; ++p) {
+      const Index size = vectors / parts + (p < vectors % parts ? 1 : 0);
+      kTables[static_cast<std::size_t>(B - 1)][static_cast<std::size_t>(size - 1)](
+          M + W * begin, cols, ld, x + b0, e == nullptr ? nullptr : e + b0, y + b0, W * begin,
+          lanes);
+      begin += size;
+    }
+    if (e != nullptr) {
+      for (int b = 0; b < B; ++b) {
+        double sum = 0.0;
+        for (int l = 0; l < W; ++l) sum += lanes[W * b + l];
+        sums[b0 + b] = sum;
       }
     }
-    begin += size;
   }
-  double sum = 0.0;
-  for (int l = 0; l < W; ++l) sum += lanes[l];
-  return sum;
 }
 
 // C(0 .. W·R, 0 .. J) += Σ_{t in [t0, t1)} X(·, t) Y(·, t)ᵀ; the J columns share the loads of X.
@@ -227,7 +206,9 @@ DUET_TARGET void whitened_impl(const double* frames, Index count, Index ld, Inde
 #undef DUET_TARGET
 #undef VEC
 #undef W
+#undef REGS
 #undef JMAX
+#undef BMAX
 #undef VZERO
 #undef VLOAD
 #undef VSTORE

@@ -58,6 +58,49 @@ TEST(SimdKernels, MatvecAndMatvecTimesMatchPlainLoops) {
   }
 }
 
+// Batched, each vector gets the bits it gets alone, whatever shares its pass (counts past every
+// batch width, rows hitting every register split): what lets forward–backward run sequences in
+// any grouping.
+TEST(SimdKernels, MatvecBatchIsBitIdenticalToOneVectorAtATime) {
+  std::mt19937_64 rng(9);
+  for (const Index rows : {8, 16, 64, 208}) {
+    for (const Index cols : {1, 7, 200}) {
+      const Index ld = rows + 8;
+      const std::vector<double> M = random_values(static_cast<std::size_t>(ld * cols), rng);
+      for (const Index count : {1, 2, 3, 4, 5, 9}) {
+        std::vector<std::vector<double>> xs, es, ys(static_cast<std::size_t>(count)),
+            zs(static_cast<std::size_t>(count));
+        std::vector<const double*> x, e;
+        std::vector<double*> y, z;
+        for (Index b = 0; b < count; ++b) {
+          xs.push_back(random_values(static_cast<std::size_t>(cols), rng));
+          es.push_back(random_values(static_cast<std::size_t>(rows), rng, 0.0, 1.0));
+          ys[static_cast<std::size_t>(b)].assign(static_cast<std::size_t>(rows), -1.0);
+          zs[static_cast<std::size_t>(b)].assign(static_cast<std::size_t>(rows), -1.0);
+        }
+        for (Index b = 0; b < count; ++b) {
+          x.push_back(xs[static_cast<std::size_t>(b)].data());
+          e.push_back(es[static_cast<std::size_t>(b)].data());
+          y.push_back(ys[static_cast<std::size_t>(b)].data());
+          z.push_back(zs[static_cast<std::size_t>(b)].data());
+        }
+        std::vector<double> sums(static_cast<std::size_t>(count));
+        matvec_batch(M.data(), rows, cols, ld, count, x.data(), nullptr, y.data(), nullptr);
+        matvec_batch(M.data(), rows, cols, ld, count, x.data(), e.data(), z.data(), sums.data());
+        for (Index b = 0; b < count; ++b) {
+          const std::size_t k = static_cast<std::size_t>(b);
+          std::vector<double> alone(static_cast<std::size_t>(rows)), alone_e(alone.size());
+          matvec(M.data(), rows, cols, ld, x[k], alone.data());
+          const double sum = matvec_times(M.data(), rows, cols, ld, x[k], e[k], alone_e.data());
+          EXPECT_EQ(ys[k], alone) << rows << "×" << cols << " count " << count << " vector " << b;
+          EXPECT_EQ(zs[k], alone_e) << rows << "×" << cols << " count " << count << " vector " << b;
+          EXPECT_EQ(sums[k], sum) << rows << "×" << cols << " count " << count << " vector " << b;
+        }
+      }
+    }
+  }
+}
+
 TEST(SimdKernels, OuterAccumulateMatchesPlainLoopsAndIgnoresTheColumnSplit) {
   std::mt19937_64 rng(11);
   for (const Index rows : {8, 40, 64}) {
