@@ -41,7 +41,8 @@ endforeach()
 
 # The vectorised HMM kernels pick AVX-512, AVX2/FMA or plain Eigen code at run time; this runs
 # the kernel tests again on the portable path so CI covers it on any CPU.
-foreach(target IN ITEMS model_simd_kernels_test model_hmm_kernels_test model_gaussian_hmm_test)
+foreach(target IN ITEMS model_simd_kernels_test model_hmm_kernels_test model_forward_backward_batch_test
+                        model_gaussian_hmm_test)
   if(TARGET ${target})
     add_test(NAME ${target}_portable COMMAND ${target})
     set_tests_properties(${target}_portable PROPERTIES

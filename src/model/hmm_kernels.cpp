@@ -6,10 +6,12 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "duet/io/error.hpp"
 #include "duet/model/log_space.hpp"
+#include "forward_backward_batch.hpp"
 #include "simd_kernels.hpp"
 
 namespace duet {
@@ -38,20 +40,12 @@ void ensure(Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols) {
   if (m.rows() != rows || m.cols() < cols) m.resize(rows, cols);
 }
 
-// Scaled forward recursion (Rabiner 1989 §V.A) in probability space: α̂_t sums to 1 and
-// log P(o_t | o_<t) = log c_t + shift_t. Returns false when a scale factor underflows (the
-// caller then uses the log-space recursion) or a frame is impossible under every state.
-bool scaled_forward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
-                    const Eigen::Ref<const Eigen::MatrixXd>& log_A,
-                    const Eigen::Ref<const Eigen::MatrixXd>& log_B, ForwardBackwardWorkspace& ws) {
-  const Eigen::Index T = log_B.rows();
-  const Eigen::Index n = log_pi.size();
+// The padded A and Aᵀ of log_A in `ws`. Training calls this once per group of sequences with
+// the same log_A: comparing costs far less than the n² exponentials.
+void prepare_transition(const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                        ForwardBackwardWorkspace& ws) {
+  const Eigen::Index n = log_A.rows();
   const Eigen::Index np = padded(n);
-  ws.shift.resize(T);
-  simd::row_max(log_B.data(), T, n, log_B.outerStride(), ws.shift.data());
-  if (!ws.shift.allFinite()) return false;
-  // Training calls this once per sequence with the same log_A: comparing costs far less than
-  // the n² exponentials.
   if (ws.log_transition.rows() != n || ws.log_transition.cols() != n ||
       ws.log_transition != log_A) {
     ws.log_transition = log_A;
@@ -59,56 +53,151 @@ bool scaled_forward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
     ws.transition.topLeftCorner(n, n) = log_A.array().exp();
     ws.transition_t = ws.transition.transpose();
   }
-  // Frames become columns (contiguous states) for the recursions; pad rows stay zero.
-  ensure(ws.emission, np, T);
-  simd::exp_shifted_transposed(log_B.data(), T, n, log_B.outerStride(), ws.shift.data(),
-                               ws.emission.data(), np);
-  if (np > n) ws.emission.bottomLeftCorner(np - n, T).setZero();
-  ensure(ws.alpha, np, T);
-  ws.scale.resize(T);
-  double* alpha = ws.alpha.data();
-  const double* emission = ws.emission.data();
-  for (Eigen::Index t = 0; t < T; ++t) {
-    Eigen::Map<Eigen::VectorXd> a(alpha + t * np, np);
-    const Eigen::Map<const Eigen::VectorXd> e(emission + t * np, np);
-    if (t == 0) {
-      a.setZero();
-      a.head(n) = log_pi.array().exp() * e.head(n).array();
-    } else {
-      // α̃_t = (Aᵀ α̂_{t−1}) ∘ b̃_t: the columns of Aᵀ are the rows of A, so the product is a
-      // sum of contiguous columns (simd::matvec_times).
-      ws.scale(t) = simd::matvec_times(ws.transition_t.data(), np, n, np, alpha + (t - 1) * np,
-                                       emission + t * np, alpha + t * np);
-    }
-    const double c = t == 0 ? a.sum() : ws.scale(t);
-    if (!(c > kSmallestScale) || !std::isfinite(c)) return false;
-    ws.scale(t) = c;
-    a *= 1.0 / c;
-  }
-  return true;
 }
 
-// Scaled backward recursion with the forward pass's scale factors. Overwrites ws.emission
-// column t with v_t = b̃_t ∘ β̂_t / c_t, the vector both β̂_{t−1} = A v_t and Σξ need.
-bool scaled_backward(Eigen::Index n, Eigen::Index T, ForwardBackwardWorkspace& ws) {
+// One sequence of a lock-step pass: its log-emissions, its buffers, and whether the scaled
+// recursion still holds for it.
+struct Lane {
+  Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> log_B;
+  ForwardBackwardWorkspace* ws;
+  bool scaled = true;  // false once a scale factor underflowed: the log-space recursion takes over
+  Eigen::Index frames() const { return log_B.rows(); }
+};
+
+Lane lane_of(const Eigen::Ref<const Eigen::MatrixXd>& log_B, ForwardBackwardWorkspace& ws) {
+  return Lane{{log_B.data(), log_B.rows(), log_B.cols(), Eigen::OuterStride<>(log_B.outerStride())},
+              &ws};
+}
+
+// Pointers of the sequences one lock-step frame works on, reused across frames.
+struct StepPointers {
+  std::vector<Lane*> lanes;
+  std::vector<const double*> x, e;
+  std::vector<double*> y;
+  std::vector<double> sums;
+  void clear() {
+    lanes.clear();
+    x.clear();
+    e.clear();
+    y.clear();
+  }
+};
+
+// Scaled forward recursion (Rabiner 1989 §V.A) in probability space, every lane in lock step:
+// α̂_t sums to 1 and log P(o_t | o_<t) = log c_t + shift_t. A lane stops (scaled = false) when a
+// scale factor underflows or a frame is impossible under every state.
+void scaled_forward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                    const Eigen::MatrixXd& transition_t, std::span<Lane> lanes) {
+  const Eigen::Index n = log_pi.size();
   const Eigen::Index np = padded(n);
-  ensure(ws.beta, np, T);
-  ws.beta.col(T - 1).setZero();
-  ws.beta.col(T - 1).head(n).setOnes();
-  double* beta = ws.beta.data();
-  double* emission = ws.emission.data();
-  for (Eigen::Index t = T - 1; t >= 1; --t) {
-    Eigen::Map<Eigen::VectorXd> v(emission + t * np, np);
-    v.array() *= Eigen::Map<const Eigen::VectorXd>(beta + t * np, np).array() * (1.0 / ws.scale(t));
-    simd::matvec(ws.transition.data(), np, n, np, emission + t * np, beta + (t - 1) * np);
+  Eigen::Index longest = 0;
+  for (Lane& lane : lanes) {
+    ForwardBackwardWorkspace& ws = *lane.ws;
+    const Eigen::Index T = lane.frames();
+    ws.shift.resize(T);
+    simd::row_max(lane.log_B.data(), T, n, lane.log_B.outerStride(), ws.shift.data());
+    if (!ws.shift.allFinite()) {
+      lane.scaled = false;
+      continue;
+    }
+    // Frames become columns (contiguous states) for the recursions; pad rows stay zero.
+    ensure(ws.emission, np, T);
+    simd::exp_shifted_transposed(lane.log_B.data(), T, n, lane.log_B.outerStride(), ws.shift.data(),
+                                 ws.emission.data(), np);
+    if (np > n) ws.emission.bottomLeftCorner(np - n, T).setZero();
+    ensure(ws.alpha, np, T);
+    ws.scale.resize(T);
+    Eigen::Map<Eigen::VectorXd> a(ws.alpha.data(), np);
+    a.setZero();
+    a.head(n) = log_pi.array().exp() * ws.emission.col(0).head(n).array();
+    const double c = a.sum();
+    if (!(c > kSmallestScale) || !std::isfinite(c)) {
+      lane.scaled = false;
+      continue;
+    }
+    ws.scale(0) = c;
+    a *= 1.0 / c;
+    longest = std::max(longest, T);
+  }
+  StepPointers step;
+  for (Eigen::Index t = 1; t < longest; ++t) {
+    step.clear();
+    for (Lane& lane : lanes) {
+      if (!lane.scaled || t >= lane.frames()) continue;
+      double* alpha = lane.ws->alpha.data();
+      step.lanes.push_back(&lane);
+      step.x.push_back(alpha + (t - 1) * np);
+      step.e.push_back(lane.ws->emission.data() + t * np);
+      step.y.push_back(alpha + t * np);
+    }
+    if (step.lanes.empty()) break;
+    step.sums.resize(step.lanes.size());
+    // α̃_t = (Aᵀ α̂_{t−1}) ∘ b̃_t: the columns of Aᵀ are the rows of A, so the product is a sum
+    // of contiguous columns, one pass over Aᵀ for every lane.
+    simd::matvec_batch(transition_t.data(), np, n, np, static_cast<Eigen::Index>(step.lanes.size()),
+                       step.x.data(), step.e.data(), step.y.data(), step.sums.data());
+    for (std::size_t l = 0; l < step.lanes.size(); ++l) {
+      Lane& lane = *step.lanes[l];
+      const double c = step.sums[l];
+      if (!(c > kSmallestScale) || !std::isfinite(c)) {
+        lane.scaled = false;
+        continue;
+      }
+      lane.ws->scale(t) = c;
+      Eigen::Map<Eigen::VectorXd>(step.y[l], np) *= 1.0 / c;
+    }
+  }
+}
+
+// Scaled backward recursion with the forward pass's scale factors, every lane in lock step
+// (aligned at their last frames). Overwrites ws.emission column t with v_t = b̃_t ∘ β̂_t / c_t,
+// the vector both β̂_{t−1} = A v_t and Σξ need.
+void scaled_backward(const Eigen::MatrixXd& transition, Eigen::Index n, std::span<Lane> lanes) {
+  const Eigen::Index np = padded(n);
+  Eigen::Index longest = 0;
+  for (Lane& lane : lanes) {
+    if (!lane.scaled) continue;
+    ForwardBackwardWorkspace& ws = *lane.ws;
+    const Eigen::Index T = lane.frames();
+    ensure(ws.beta, np, T);
+    ws.beta.col(T - 1).setZero();
+    ws.beta.col(T - 1).head(n).setOnes();
+    longest = std::max(longest, T);
+  }
+  StepPointers step;
+  for (Eigen::Index back = 1; back < longest; ++back) {
+    step.clear();
+    for (Lane& lane : lanes) {
+      const Eigen::Index t = lane.frames() - back;  // β̂_{t−1} from frame t
+      if (!lane.scaled || t < 1) continue;
+      ForwardBackwardWorkspace& ws = *lane.ws;
+      double* v = ws.emission.data() + t * np;
+      double* beta = ws.beta.data();
+      Eigen::Map<Eigen::VectorXd>(v, np).array() *=
+          Eigen::Map<const Eigen::VectorXd>(beta + t * np, np).array() * (1.0 / ws.scale(t));
+      step.lanes.push_back(&lane);
+      step.x.push_back(v);
+      step.y.push_back(beta + (t - 1) * np);
+    }
+    if (step.lanes.empty()) break;
+    simd::matvec_batch(transition.data(), np, n, np, static_cast<Eigen::Index>(step.lanes.size()),
+                       step.x.data(), nullptr, step.y.data(), nullptr);
   }
   // β̂ ≥ 0, so its sum is finite exactly when every entry is (and this is vectorised).
-  return std::isfinite(ws.beta.leftCols(T).sum());
+  for (Lane& lane : lanes) {
+    if (lane.scaled) lane.scaled = std::isfinite(lane.ws->beta.leftCols(lane.frames()).sum());
+  }
 }
 
-void step_log_likelihoods(const ForwardBackwardWorkspace& ws, ForwardBackwardResult& result) {
-  result.step_log_likelihood = ws.scale.array().log() + ws.shift.array();
-  result.log_likelihood = result.step_log_likelihood.sum();
+// One lane through the scaled forward recursion alone (the transition prepared here).
+bool scaled_forward_one(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                        const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                        const Eigen::Ref<const Eigen::MatrixXd>& log_B,
+                        ForwardBackwardWorkspace& ws) {
+  prepare_transition(log_A, ws);
+  Lane lane = lane_of(log_B, ws);
+  scaled_forward(log_pi, ws.transition_t, std::span<Lane>(&lane, 1));
+  return lane.scaled;
 }
 
 Eigen::MatrixXd textbook_log_alpha(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
@@ -168,21 +257,28 @@ double last_row_log_sum(const Eigen::MatrixXd& log_alpha) {
 
 }  // namespace
 
-void forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
-                      const Eigen::Ref<const Eigen::MatrixXd>& log_A,
-                      const Eigen::Ref<const Eigen::MatrixXd>& log_B, bool transition_counts,
-                      ForwardBackwardResult& result, ForwardBackwardWorkspace& ws) {
-  check_shapes(log_pi, log_A, log_B);
-  const Eigen::Index T = log_B.rows();
+namespace {
+
+// Everything after the recursions for one lane: γ into `gamma`, the step log-likelihoods and
+// Σξ into `result` (whose gamma stays empty), or the log-space recursion where the scaled one
+// did not hold.
+void finish(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+            const Eigen::Ref<const Eigen::MatrixXd>& log_A, const Lane& lane,
+            const ForwardBackwardWorkspace& shared, bool transition_counts,
+            Eigen::Ref<Eigen::MatrixXd> gamma, ForwardBackwardResult& result) {
+  const Eigen::Index T = lane.frames();
   const Eigen::Index n = log_pi.size();
-  if (T == 0) throw NumericalError("forward-backward: the sequence has no frames");
-  if (!scaled_forward(log_pi, log_A, log_B, ws) || !scaled_backward(n, T, ws)) {
-    result = textbook::forward_backward(log_pi, log_A, log_B, transition_counts);
+  if (!lane.scaled) {
+    result = textbook::forward_backward(log_pi, log_A, lane.log_B, transition_counts);
+    gamma = result.gamma;
+    result.gamma.resize(0, 0);
     return;
   }
+  ForwardBackwardWorkspace& ws = *lane.ws;
   const Eigen::Index np = padded(n);
   result.used_log_space = false;
-  step_log_likelihoods(ws, result);
+  result.step_log_likelihood = ws.scale.head(T).array().log() + ws.shift.array();
+  result.log_likelihood = result.step_log_likelihood.sum();
   // γ_t ∝ α̂_t ∘ β̂_t, formed in place of β̂ (no longer needed) with frames as columns; each
   // column sums to 1 in exact arithmetic and is renormalised to remove the rounding drift.
   double* beta = ws.beta.data();
@@ -192,8 +288,8 @@ void forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
     g *= Eigen::Map<const Eigen::ArrayXd>(alpha + t * np, n);
     g *= 1.0 / g.sum();
   }
-  result.gamma.resize(T, n);
-  simd::transpose(beta, n, T, np, result.gamma.data(), T);
+  simd::transpose(beta, n, T, np, gamma.data(), gamma.outerStride());
+  result.gamma.resize(0, 0);
   if (transition_counts) {
     result.transition_counts.resize(n, n);
     if (T > 1) {
@@ -202,13 +298,53 @@ void forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
       simd::outer_accumulate(ws.alpha.data(), np, ws.emission.data() + np, 1, np, np, n, T - 1,
                              ws.counts.data(), np);
       result.transition_counts =
-          ws.counts.topRows(n).cwiseProduct(ws.transition.topLeftCorner(n, n));
+          ws.counts.topRows(n).cwiseProduct(shared.transition.topLeftCorner(n, n));
     } else {
       result.transition_counts.setZero();
     }
   } else {
     result.transition_counts.resize(0, 0);
   }
+}
+
+void check_task(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                const Eigen::Ref<const Eigen::MatrixXd>& log_B,
+                const Eigen::Ref<const Eigen::MatrixXd>& gamma) {
+  check_shapes(log_pi, log_A, log_B);
+  if (log_B.rows() == 0) throw NumericalError("forward-backward: the sequence has no frames");
+  if (gamma.rows() != log_B.rows()) {
+    throw DimensionError("posterior rows (frames)", log_B.rows(), gamma.rows());
+  }
+  if (gamma.cols() != log_B.cols()) {
+    throw DimensionError("posterior columns (states)", log_B.cols(), gamma.cols());
+  }
+}
+
+}  // namespace
+
+void forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                      const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& log_B, bool transition_counts,
+                      Eigen::Ref<Eigen::MatrixXd> gamma, ForwardBackwardResult& result,
+                      ForwardBackwardWorkspace& ws) {
+  check_task(log_pi, log_A, log_B, gamma);
+  prepare_transition(log_A, ws);
+  Lane lane = lane_of(log_B, ws);
+  const std::span<Lane> lanes(&lane, 1);
+  scaled_forward(log_pi, ws.transition_t, lanes);
+  scaled_backward(ws.transition, log_pi.size(), lanes);
+  finish(log_pi, log_A, lane, ws, transition_counts, gamma, result);
+}
+
+void forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                      const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& log_B, bool transition_counts,
+                      ForwardBackwardResult& result, ForwardBackwardWorkspace& ws) {
+  check_shapes(log_pi, log_A, log_B);
+  Eigen::MatrixXd gamma(log_B.rows(), log_B.cols());
+  forward_backward(log_pi, log_A, log_B, transition_counts, gamma, result, ws);
+  result.gamma = std::move(gamma);
 }
 
 ForwardBackwardResult forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
@@ -221,13 +357,38 @@ ForwardBackwardResult forward_backward(const Eigen::Ref<const Eigen::VectorXd>& 
   return result;
 }
 
+namespace detail {
+
+void forward_backward_batch(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                            const Eigen::Ref<const Eigen::MatrixXd>& log_A, bool transition_counts,
+                            std::span<const ForwardBackwardTask> tasks,
+                            std::vector<ForwardBackwardWorkspace>& workspaces) {
+  if (tasks.empty()) return;
+  for (const ForwardBackwardTask& task : tasks) check_task(log_pi, log_A, task.log_B, task.gamma);
+  if (workspaces.size() < tasks.size()) workspaces.resize(tasks.size());
+  ForwardBackwardWorkspace& shared = workspaces.front();
+  prepare_transition(log_A, shared);
+  std::vector<Lane> lanes;
+  lanes.reserve(tasks.size());
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    lanes.push_back(lane_of(tasks[k].log_B, workspaces[k]));
+  }
+  scaled_forward(log_pi, shared.transition_t, lanes);
+  scaled_backward(shared.transition, log_pi.size(), lanes);
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    finish(log_pi, log_A, lanes[k], shared, transition_counts, tasks[k].gamma, *tasks[k].result);
+  }
+}
+
+}  // namespace detail
+
 double log_likelihood(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
                       const Eigen::Ref<const Eigen::MatrixXd>& log_A,
                       const Eigen::Ref<const Eigen::MatrixXd>& log_B) {
   check_shapes(log_pi, log_A, log_B);
   if (log_B.rows() == 0) return 0.0;
   ForwardBackwardWorkspace ws;
-  if (scaled_forward(log_pi, log_A, log_B, ws)) {
+  if (scaled_forward_one(log_pi, log_A, log_B, ws)) {
     return (ws.scale.array().log() + ws.shift.array()).sum();
   }
   return last_row_log_sum(textbook_log_alpha(log_pi, log_A, log_B));
@@ -239,7 +400,7 @@ Eigen::MatrixXd forward_log_alpha(const Eigen::Ref<const Eigen::VectorXd>& log_p
   check_shapes(log_pi, log_A, log_B);
   const Eigen::Index T = log_B.rows();
   ForwardBackwardWorkspace ws;
-  if (T == 0 || !scaled_forward(log_pi, log_A, log_B, ws)) {
+  if (T == 0 || !scaled_forward_one(log_pi, log_A, log_B, ws)) {
     return textbook_log_alpha(log_pi, log_A, log_B);
   }
   // log α_t = log α̂_t + Σ_{s ≤ t} log P(o_s | o_<s).
@@ -262,9 +423,13 @@ Eigen::MatrixXd backward_log_beta(const Eigen::Ref<const Eigen::MatrixXd>& log_A
       Eigen::VectorXd::Constant(n, -std::log(static_cast<double>(std::max<Eigen::Index>(n, 1))));
   check_shapes(log_pi, log_A, log_B);
   ForwardBackwardWorkspace ws;
-  if (T == 0 || !scaled_forward(log_pi, log_A, log_B, ws) || !scaled_backward(n, T, ws)) {
-    return textbook_log_beta(log_A, log_B);
-  }
+  if (T == 0) return textbook_log_beta(log_A, log_B);
+  prepare_transition(log_A, ws);
+  Lane lane = lane_of(log_B, ws);
+  const std::span<Lane> lanes(&lane, 1);
+  scaled_forward(log_pi, ws.transition_t, lanes);
+  scaled_backward(ws.transition, n, lanes);
+  if (!lane.scaled) return textbook_log_beta(log_A, log_B);
   // log β_t = log β̂_t + Σ_{s > t} log P(o_s | o_<s).
   Eigen::MatrixXd log_beta = ws.beta.topLeftCorner(n, T).array().log().matrix().transpose();
   double cumulative = 0.0;

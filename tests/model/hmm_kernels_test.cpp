@@ -269,6 +269,49 @@ TEST(HmmKernels, LongSequenceNeverUnderflows) {
             textbook::viterbi(c.log_pi, c.log_A, c.log_B).states);
 }
 
+// γ written into the caller's rows of a matrix stacking three sequences (as Baum–Welch does):
+// the same bits as the value-returning call, rows sum to 1, log P(O) as the textbook log-space
+// forward pass, and the other sequences' rows untouched.
+TEST(HmmKernels, PosteriorsIntoCallersRows) {
+  const int n = 7;
+  const std::vector<int> lengths = {40, 1, 23};
+  MatrixXd stacked = MatrixXd::Constant(64, n, -7.0);
+  ForwardBackwardWorkspace ws;
+  ForwardBackwardResult into;
+  int row = 0;
+  for (std::size_t k = 0; k < lengths.size(); ++k) {
+    const RandomCase c(n, lengths[k], 30 + k);
+    forward_backward(c.log_pi, c.log_A, c.log_B, true, stacked.middleRows(row, lengths[k]), into,
+                     ws);
+    EXPECT_EQ(into.gamma.size(), 0);
+    const ForwardBackwardResult alone = forward_backward(c.log_pi, c.log_A, c.log_B);
+    EXPECT_EQ(MatrixXd(stacked.middleRows(row, lengths[k])), alone.gamma);
+    EXPECT_EQ(into.step_log_likelihood, alone.step_log_likelihood);
+    EXPECT_EQ(into.transition_counts, alone.transition_counts);
+    EXPECT_EQ(into.log_likelihood, alone.log_likelihood);
+    const ForwardBackwardResult slow = textbook::forward_backward(c.log_pi, c.log_A, c.log_B);
+    // 1e-9 relative: a few dozen scaled steps against per-element log-sum-exp, ~1e-14 apart.
+    EXPECT_NEAR(into.log_likelihood, slow.log_likelihood, 1e-9 * std::abs(slow.log_likelihood));
+    for (int t = row; t < row + lengths[k]; ++t) {
+      EXPECT_NEAR(stacked.row(t).sum(), 1.0, 1e-12) << "frame " << t;
+    }
+    row += lengths[k];
+  }
+  EXPECT_TRUE((stacked.bottomRows(64 - row).array() == -7.0).all());
+  EXPECT_GE(stacked.topRows(row).minCoeff(), 0.0);
+}
+
+TEST(HmmKernels, PosteriorsIntoAMatrixOfTheWrongSize) {
+  const RandomCase c(3, 5, 2);
+  ForwardBackwardWorkspace ws;
+  ForwardBackwardResult r;
+  MatrixXd short_rows(4, 3), wrong_states(5, 2);
+  EXPECT_THROW(forward_backward(c.log_pi, c.log_A, c.log_B, true, short_rows, r, ws),
+               DimensionError);
+  EXPECT_THROW(forward_backward(c.log_pi, c.log_A, c.log_B, true, wrong_states, r, ws),
+               DimensionError);
+}
+
 TEST(HmmKernels, UnderflowingScaleFallsBackToLogSpace) {
   // State 1 is unreachable (π_1 = 0, A(·, 1) = 0) but explains frame 1 best, by 900 nats: the
   // shifted emission of the reachable state is e^−900 = 0 in double precision.

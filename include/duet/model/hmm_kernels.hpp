@@ -35,7 +35,8 @@ struct ForwardBackwardResult {
   double log_likelihood = 0.0;
   /// log P(o_t | o_1 … o_{t−1}, λ) for each frame t (T values summing to log_likelihood).
   Eigen::VectorXd step_log_likelihood;
-  /// γ_t(i) = P(q_t = i | O, λ): T × n, each row sums to 1.
+  /// γ_t(i) = P(q_t = i | O, λ): T × n, each row sums to 1. Empty when the caller gave
+  /// forward_backward its own matrix for γ.
   Eigen::MatrixXd gamma;
   /// Σ_{t=1}^{T−1} ξ_t(i, j) = expected number of i → j transitions: n × n. Empty unless asked.
   Eigen::MatrixXd transition_counts;
@@ -51,6 +52,14 @@ void forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
                       const Eigen::Ref<const Eigen::MatrixXd>& log_A,
                       const Eigen::Ref<const Eigen::MatrixXd>& log_B, bool transition_counts,
                       ForwardBackwardResult& result, ForwardBackwardWorkspace& workspace);
+/// The same, writing γ into `gamma` (T × n; e.g. this sequence's rows of a matrix that stacks
+/// many) instead of result.gamma, which is left empty: training then holds one copy of γ.
+/// Throws DimensionError when `gamma` is not T × n.
+void forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
+                      const Eigen::Ref<const Eigen::MatrixXd>& log_A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& log_B, bool transition_counts,
+                      Eigen::Ref<Eigen::MatrixXd> gamma, ForwardBackwardResult& result,
+                      ForwardBackwardWorkspace& workspace);
 ForwardBackwardResult forward_backward(const Eigen::Ref<const Eigen::VectorXd>& log_pi,
                                        const Eigen::Ref<const Eigen::MatrixXd>& log_A,
                                        const Eigen::Ref<const Eigen::MatrixXd>& log_B,
