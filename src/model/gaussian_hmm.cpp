@@ -11,6 +11,7 @@
 #include "duet/model/gaussian_mixture.hpp"
 #include "duet/model/log_space.hpp"
 #include "duet/model/model_file.hpp"
+#include "forward_backward_batch.hpp"
 
 namespace duet {
 namespace {
@@ -158,13 +159,28 @@ BaumWelchReport baum_welch(const std::vector<Eigen::MatrixXd>& sequences, Eigen:
   const Eigen::Index total = stacked.frames.rows();
   const int threads = resolve_thread_count(options.threads);
 
+  // Sequences in groups that a worker runs through forward–backward in lock step, so that one
+  // read of A serves the whole group: up to kGroup sequences a group, the group count rounded
+  // up to a multiple of the thread count (at most K) to keep the workers evenly loaded. Every
+  // sequence gets the same bits in any group (forward_backward_batch.hpp), so the grouping, and
+  // with it the thread count, never changes the model.
+  constexpr std::size_t kGroup = 4;
+  const std::size_t threads_z = static_cast<std::size_t>(threads);
+  const std::size_t wanted = (K + kGroup - 1) / kGroup;
+  const std::vector<IndexRange> groups =
+      split_into_chunks(K, (wanted + threads_z - 1) / threads_z * threads_z);
+  std::size_t widest = 0;
+  for (const IndexRange& g : groups) widest = std::max(widest, g.size());
+
+  // Per sequence only what is small (log-likelihoods, Σξ); γ goes straight into `gamma`.
   std::vector<ForwardBackwardResult> results(K);
-  std::vector<ForwardBackwardWorkspace> workspaces(static_cast<std::size_t>(threads));
-  // One log-emission buffer a worker, as long as the longest sequence, so no iteration allocates.
+  std::vector<std::vector<ForwardBackwardWorkspace>> workspaces(threads_z);
+  // Log-emission buffers a worker, as long as the longest sequence, so no iteration allocates.
   Eigen::Index longest = 0;
   for (const Eigen::MatrixXd& seq : sequences) longest = std::max(longest, seq.rows());
-  std::vector<Eigen::MatrixXd> log_b(static_cast<std::size_t>(threads),
-                                     Eigen::MatrixXd(longest, n));
+  std::vector<std::vector<Eigen::MatrixXd>> log_b(
+      threads_z, std::vector<Eigen::MatrixXd>(widest, Eigen::MatrixXd(longest, n)));
+  std::vector<std::vector<detail::ForwardBackwardTask>> tasks(threads_z);
   Eigen::MatrixXd gamma(total, n);
   EmissionRefitOptions refit = options.refit;
   refit.threads = threads;
@@ -172,15 +188,24 @@ BaumWelchReport baum_welch(const std::vector<Eigen::MatrixXd>& sequences, Eigen:
   BaumWelchReport report;
   bool reseeded_last = false;
   for (int iteration = 0;; ++iteration) {
-    // E-step, one job per sequence; each job writes only its own result and rows of γ.
+    // E-step, one job per group; each job writes only its sequences' results and rows of γ.
     const Eigen::VectorXd log_pi = initial.array().log();
     const Eigen::MatrixXd log_A = transition.array().log();
-    parallel_for(K, threads, [&](std::size_t k, int worker) {
-      auto lb = log_b[static_cast<std::size_t>(worker)].topRows(sequences[k].rows());
-      emission.log_likelihoods(sequences[k], lb);
-      forward_backward(log_pi, log_A, lb, options.update_transitions, results[k],
-                       workspaces[static_cast<std::size_t>(worker)]);
-      gamma.middleRows(stacked.offsets[k], sequences[k].rows()) = results[k].gamma;
+    parallel_for(groups.size(), threads, [&](std::size_t g, int worker) {
+      const std::size_t w = static_cast<std::size_t>(worker);
+      std::vector<detail::ForwardBackwardTask>& group = tasks[w];
+      group.clear();
+      for (std::size_t k = groups[g].begin; k < groups[g].end; ++k) {
+        const Eigen::Index T = sequences[k].rows();
+        Eigen::MatrixXd& buffer = log_b[w][k - groups[g].begin];
+        auto lb = buffer.topRows(T);
+        emission.log_likelihoods(sequences[k], lb);
+        group.push_back({{buffer.data(), T, n, Eigen::OuterStride<>(buffer.outerStride())},
+                         {gamma.data() + stacked.offsets[k], T, n, Eigen::OuterStride<>(total)},
+                         &results[k]});
+      }
+      detail::forward_backward_batch(log_pi, log_A, options.update_transitions, group,
+                                     workspaces[w]);
     });
     double log_likelihood = 0.0;
     for (const ForwardBackwardResult& r : results) log_likelihood += r.log_likelihood;
@@ -198,7 +223,7 @@ BaumWelchReport baum_welch(const std::vector<Eigen::MatrixXd>& sequences, Eigen:
     // M-step; sums over sequences in sequence order, so threads never change the result.
     if (options.update_initial) {
       Eigen::VectorXd first = Eigen::VectorXd::Zero(n);
-      for (const ForwardBackwardResult& r : results) first += r.gamma.row(0).transpose();
+      for (std::size_t k = 0; k < K; ++k) first += gamma.row(stacked.offsets[k]).transpose();
       initial = first / first.sum();
     }
     if (options.update_transitions) {

@@ -115,6 +115,20 @@ TEST_P(GaussianHmmTraining, OneAndTwoThreadsAreBitIdentical) {
   EXPECT_EQ(one.to_json().dump(), again.to_json().dump());
 }
 
+// Eleven sequences of different lengths: Baum–Welch runs them in groups whose make-up follows the
+// thread count (4+4+3 at one or three threads, 3+3+3+2 at two), and the model must not notice.
+TEST_P(GaussianHmmTraining, SequenceGroupingIsBitIdentical) {
+  std::vector<MatrixXd> data;
+  for (const MatrixXd& s : training_data(4)) data.push_back(s);
+  for (const MatrixXd& s : training_data(5))
+    data.push_back(s.topRows(25 * static_cast<Eigen::Index>(data.size()) + 40));
+  data.pop_back();
+  ASSERT_EQ(data.size(), 11u);
+  const std::string one = GaussianHmm::train(data, options_for(4, 1, GetParam())).to_json().dump();
+  EXPECT_EQ(GaussianHmm::train(data, options_for(4, 2, GetParam())).to_json().dump(), one);
+  EXPECT_EQ(GaussianHmm::train(data, options_for(4, 3, GetParam())).to_json().dump(), one);
+}
+
 INSTANTIATE_TEST_SUITE_P(Covariances, GaussianHmmTraining,
                          ::testing::Values(CovarianceType::Full, CovarianceType::Diagonal),
                          [](const auto& param_info) {
