@@ -25,41 +25,21 @@ void warn(const std::string& message) {
 }
 
 // The keywords of a response (None: the model's recorded setting, as `duet respond`), applied
-// onto `base`.
+// onto `base`: the library's spelling of overrides, with `smooth` as Python passes it ("model":
+// the recorded weights; None: no smoothing; "1,2,1" or "none" as on the command line; a
+// sequence: the weights).
 struct ResponseKeywords {
-  std::optional<std::string> decoder;
-  std::optional<int> window;
-  std::optional<std::string> window_start;
-  std::optional<int> latency_cap;
-  std::optional<std::string> synthesis;
-  std::optional<int> neighbours;
-  std::optional<int> lag_frames;
-  std::optional<bool> within_state;
-  std::optional<std::string> trellis;
-  std::optional<double> trellis_weight;
+  ResponseOverrideText text;
   py::object smooth = py::str("model");
-  bool causal_smooth = false;
 };
 
 ResponseOptions response_options(const ResponseKeywords& k, ResponseOptions options) {
-  ResponseOverrideText text;
-  text.decoder = k.decoder;
-  text.window = k.window;
-  text.window_start = k.window_start;
-  text.latency_cap = k.latency_cap;
-  text.synthesis = k.synthesis;
-  text.neighbours = k.neighbours;
-  text.lag_frames = k.lag_frames;
-  text.within_state = k.within_state;
-  text.trellis = k.trellis;
-  text.trellis_weight = k.trellis_weight;
-  text.causal_smoothing = k.causal_smooth;
+  ResponseOverrideText text = k.text;
   if (py::isinstance<py::str>(k.smooth) && k.smooth.cast<std::string>() != "model")
-    text.smoothing = k.smooth.cast<std::string>();  // "1,2,1", or "none" as on the command line
+    text.smoothing = k.smooth.cast<std::string>();
   std::vector<std::string> problems;
   ResponseOverrides o = parse_response_overrides(text, problems);
   if (!problems.empty()) throw py::value_error(fmt::format("{}", fmt::join(problems, "; ")));
-  // smooth: "model" keeps the recorded weights, None is no smoothing, a sequence is the weights.
   if (k.smooth.is_none()) {
     o.smoothing_weights = std::vector<double>{1.0};
   } else if (!py::isinstance<py::str>(k.smooth)) {
@@ -152,10 +132,12 @@ py::object evaluate_response(const py::object& train, const py::object& test,
       std::optional<std::string> trellis, std::optional<double> trellis_weight, py::object smooth, \
       bool causal_smooth
 
-#define DUET_RESPONSE_KEYWORDS                                                                   \
-  ResponseKeywords {                                                                             \
-    decoder, window, window_start, latency_cap, synthesis, neighbours, lag_frames, within_state, \
-        trellis, trellis_weight, std::move(smooth), causal_smooth                                \
+#define DUET_RESPONSE_KEYWORDS                                                    \
+  ResponseKeywords {                                                              \
+    ResponseOverrideText{decoder,   window,         window_start, latency_cap,    \
+                         synthesis, neighbours,     lag_frames,   within_state,   \
+                         trellis,   trellis_weight, std::nullopt, causal_smooth}, \
+        std::move(smooth)                                                         \
   }
 
 #define DUET_FIT_ARGS                                                                         \
@@ -449,12 +431,12 @@ names, the model's fps. return_details=True returns (clip, {"states", "training_
          py::object smooth, bool causal_smooth, int cap, py::object progress) {
         const ResponseChoiceOptions choice = DUET_FIT_CHOICE;
         ResponseKeywords k;
-        k.window = window;
-        k.window_start = window_start;
-        k.trellis = trellis;
-        k.trellis_weight = trellis_weight;
+        k.text.window = window;
+        k.text.window_start = window_start;
+        k.text.trellis = trellis;
+        k.text.trellis_weight = trellis_weight;
+        k.text.causal_smoothing = causal_smooth;
         k.smooth = std::move(smooth);
-        k.causal_smooth = causal_smooth;
         return evaluate_response(train, test, choice, k, cap, std::move(progress));
       },
       py::arg("train"), py::arg("test"), py::kw_only(), py::arg("states") = py::none(),
