@@ -5,6 +5,10 @@
 #include <cmath>
 #include <utility>
 
+#include "common.hpp"
+#include "duet/io/error.hpp"
+#include "duet/io/text_table.hpp"
+
 namespace duet::cli {
 
 BodyTrackerOptions TrackerFlags::to_options() const {
@@ -62,38 +66,47 @@ void add_tracker_flags(CLI::App* command, TrackerFlags& flags) {
                                   t.annealing.survival_rate));
 }
 
+namespace {
+// The tracker's option fields as their flags are named.
+std::string named_by_tracker_flags(const std::string& message) {
+  return with_flag_names(message, {{"layers", "--layers"},
+                                   {"particles", "--particles"},
+                                   {"threads", "--threads"},
+                                   {"survival rate", "--survival-rate"},
+                                   {"edge weight", "--edge-weight"},
+                                   {"region weight", "--region-weight"},
+                                   {"coverage weight", "--coverage-weight"},
+                                   {"prior weight", "--prior-weight"},
+                                   {"prior pull", "--prior-pull"},
+                                   {"ground weight", "--ground-weight"},
+                                   {"foot weight", "--foot-weight"},
+                                   {"ground velocity gain", "--velocity-gain"},
+                                   {"scale sigma", "--scale-sigma"}});
+}
+}  // namespace
+
 std::vector<std::string> annealing_flag_problems(int layers, int particles) {
-  std::vector<std::string> problems;
-  if (layers < 1 || layers > AnnealingOptions::kMaxLayers)
-    problems.push_back(
-        fmt::format("--layers must be in 1..{}, got {}", AnnealingOptions::kMaxLayers, layers));
-  if (particles < AnnealingOptions::kMinParticles || particles > AnnealingOptions::kMaxParticles)
-    problems.push_back(fmt::format("--particles must be in {}..{}, got {}",
-                                   AnnealingOptions::kMinParticles, AnnealingOptions::kMaxParticles,
-                                   particles));
-  return problems;
+  AnnealingOptions options;
+  options.layers = layers;
+  options.particles = particles;
+  try {
+    options.validate();
+  } catch (const InvalidArgument& e) {
+    const std::string named = named_by_tracker_flags(e.what());
+    std::vector<std::string> problems;
+    for (const auto field : text_table::split_fields(named, ';'))
+      problems.emplace_back(text_table::trim(field));
+    return problems;
+  }
+  return {};
 }
 
 void check_tracker_flags(const TrackerFlags& flags, std::string& problems) {
-  for (const std::string& p : annealing_flag_problems(flags.layers, flags.particles))
-    problems += "; " + p;
-  if (flags.threads < 0)
-    problems += fmt::format("; --threads must be ≥ 0 (0 = all cores), got {}", flags.threads);
-  const BodyTrackerOptions& t = flags.tuning;
-  for (const auto& [flag, value] :
-       {std::pair{"--edge-weight", t.edge_weight}, std::pair{"--region-weight", t.region_weight},
-        std::pair{"--coverage-weight", t.coverage_weight},
-        std::pair{"--prior-weight", t.prior_weight}, std::pair{"--ground-weight", t.ground_weight},
-        std::pair{"--scale-sigma", t.sigma_scale}, std::pair{"--foot-weight", t.foot_weight},
-        std::pair{"--velocity-gain", t.ground_velocity_gain}}) {
-    if (!(value >= 0.0) || !std::isfinite(value))
-      problems += fmt::format("; {} must be finite and ≥ 0, got {}", flag, value);
+  try {
+    flags.to_options().validate();
+  } catch (const InvalidArgument& e) {
+    problems += "; " + named_by_tracker_flags(e.what());
   }
-  if (!(t.prior_pull >= 0.0 && t.prior_pull <= 1.0))
-    problems += fmt::format("; --prior-pull must be in [0, 1], got {}", t.prior_pull);
-  if (!(t.annealing.survival_rate > 0.0 && t.annealing.survival_rate < 1.0))
-    problems +=
-        fmt::format("; --survival-rate must be in (0, 1), got {}", t.annealing.survival_rate);
 }
 
 }  // namespace duet::cli

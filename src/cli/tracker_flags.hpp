@@ -27,7 +27,8 @@ struct TrackerFlags {
 /// --velocity-gain, --scale-sigma,
 /// --survival-rate.
 void add_tracker_flags(CLI::App* command, TrackerFlags& flags);
-/// Appends "; …" for every setting out of range.
+/// Appends "; …" for every setting out of range: the library's checks (BodyTrackerOptions::
+/// validate), told with the flags' names.
 void check_tracker_flags(const TrackerFlags& flags, std::string& problems);
 /// --layers and --particles against the annealing filter's own bounds (AnnealingOptions), one
 /// message each; empty when both are inside.

@@ -30,6 +30,13 @@ ParseError::ParseError(std::string path, FileLocation where, std::string expecte
       expected_(std::move(expected)),
       lenient_could_read_(lenient_could_read) {}
 
+void throw_problems(const std::string& what, const std::vector<std::string>& problems) {
+  if (problems.empty()) return;
+  std::string message = what + ": ";
+  for (std::size_t i = 0; i < problems.size(); ++i) message += (i == 0 ? "" : "; ") + problems[i];
+  throw InvalidArgument(message);
+}
+
 DimensionError::DimensionError(const std::string& what, std::int64_t expected, std::int64_t got)
     : Error(fmt::format("{}: expected {}, got {}", what, expected, got)),
       expected_(expected),

@@ -20,15 +20,6 @@ namespace {
 // frames back in the next E-step instead of staying unreachable.
 constexpr double kReseedInflow = 1e-3;
 
-void throw_problems(const std::string& what, const std::vector<std::string>& problems) {
-  if (problems.empty()) return;
-  std::string message = what + ":";
-  for (std::size_t i = 0; i < problems.size(); ++i) {
-    message += (i == 0 ? " " : "; ") + problems[i];
-  }
-  throw InvalidArgument(message);
-}
-
 std::vector<std::string> problems_of(const BaumWelchOptions& o) {
   std::vector<std::string> p;
   if (o.max_iterations < 0)

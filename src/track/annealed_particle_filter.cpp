@@ -33,21 +33,21 @@ Particle ParticleModel::estimate(const std::vector<Particle>& particles,
 }
 
 void AnnealingOptions::validate() const {
-  std::string problems;
+  std::vector<std::string> problems;
   if (layers < 1 || layers > kMaxLayers)
-    problems += fmt::format("; layers must be in 1..{}, got {}", kMaxLayers, layers);
+    problems.push_back(fmt::format("layers must be in 1..{}, got {}", kMaxLayers, layers));
   if (particles < kMinParticles || particles > kMaxParticles) {
-    problems += fmt::format("; particles must be in {}..{}, got {}", kMinParticles, kMaxParticles,
-                            particles);
+    problems.push_back(fmt::format("particles must be in {}..{}, got {}", kMinParticles,
+                                   kMaxParticles, particles));
   }
   if (!(survival_rate > 0.0 && survival_rate < 1.0)) {
-    problems += fmt::format("; survival rate must be in (0, 1), got {}", survival_rate);
+    problems.push_back(fmt::format("survival rate must be in (0, 1), got {}", survival_rate));
   }
   if (!(sigma_decay > 0.0 && sigma_decay <= 1.0)) {
-    problems += fmt::format("; sigma decay must be in (0, 1], got {}", sigma_decay);
+    problems.push_back(fmt::format("sigma decay must be in (0, 1], got {}", sigma_decay));
   }
-  if (threads < 0) problems += fmt::format("; threads must be ≥ 0, got {}", threads);
-  if (!problems.empty()) throw InvalidArgument("annealed particle filter" + problems.substr(1));
+  if (threads < 0) problems.push_back(fmt::format("threads must be ≥ 0, got {}", threads));
+  throw_problems("annealed particle filter", problems);
 }
 
 namespace {

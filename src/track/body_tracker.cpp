@@ -109,11 +109,17 @@ Eigen::MatrixXd vertex_weight_matrix(const VertexMapping& mapping,
 }  // namespace
 
 void BodyTrackerOptions::validate() const {
-  annealing.validate();
-  std::string problems;
+  std::vector<std::string> problems;
+  try {
+    annealing.validate();
+  } catch (const InvalidArgument& e) {
+    const std::string text = e.what();
+    const std::string prefix = "annealed particle filter: ";
+    problems.push_back(text.rfind(prefix, 0) == 0 ? text.substr(prefix.size()) : text);
+  }
   if (edge_samples_per_segment < 0 || interior_samples_per_segment < 0 ||
       edge_samples_per_segment + interior_samples_per_segment == 0) {
-    problems += "; sample counts must be ≥ 0 and not both 0";
+    problems.push_back("sample counts must be ≥ 0 and not both 0");
   }
   for (const auto& [name, value] :
        {std::pair{"edge weight", edge_weight}, std::pair{"region weight", region_weight},
@@ -125,24 +131,24 @@ void BodyTrackerOptions::validate() const {
         std::pair{"ground velocity gain", ground_velocity_gain},
         std::pair{"maximum ground speed", max_ground_speed_mm_s}}) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
-      problems += fmt::format("; {} must be finite and ≥ 0, got {}", name, value);
+      problems.push_back(fmt::format("{} must be finite and ≥ 0, got {}", name, value));
     }
   }
   if (!(min_scale > 0.0 && min_scale <= 1.0 && max_scale >= 1.0 && std::isfinite(max_scale))) {
-    problems += fmt::format("; scale bounds must satisfy 0 < min ≤ 1 ≤ max, got [{}, {}]",
-                            min_scale, max_scale);
+    problems.push_back(fmt::format("scale bounds must satisfy 0 < min ≤ 1 ≤ max, got [{}, {}]",
+                                   min_scale, max_scale));
   }
   if (!(foot_scale_mm > 0.0) || !std::isfinite(foot_scale_mm)) {
-    problems += fmt::format("; foot scale must be finite and > 0 mm, got {}", foot_scale_mm);
+    problems.push_back(fmt::format("foot scale must be finite and > 0 mm, got {}", foot_scale_mm));
   }
   if (!(foot_cap_mm >= foot_scale_mm) || !std::isfinite(foot_cap_mm)) {
-    problems += fmt::format("; foot cap must be finite and ≥ the foot scale ({} mm), got {}",
-                            foot_scale_mm, foot_cap_mm);
+    problems.push_back(fmt::format("foot cap must be finite and ≥ the foot scale ({} mm), got {}",
+                                   foot_scale_mm, foot_cap_mm));
   }
   if (!(prior_pull >= 0.0 && prior_pull <= 1.0)) {
-    problems += fmt::format("; prior pull must be in [0, 1], got {}", prior_pull);
+    problems.push_back(fmt::format("prior pull must be in [0, 1], got {}", prior_pull));
   }
-  if (!problems.empty()) throw InvalidArgument("body tracker" + problems);
+  throw_problems("body tracker", problems);
 }
 
 TrackingObservation make_observation(const cv::Mat& frame, const cv::Mat& silhouette_mask,

@@ -219,7 +219,7 @@ TEST(GaussianHmm, ValidationListsEveryProblem) {
     FAIL() << "expected InvalidArgument";
   } catch (const InvalidArgument& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("states 0"), std::string::npos) << m;
+    EXPECT_NE(m.find("states must be ≥ 1, got 0"), std::string::npos) << m;
     EXPECT_NE(m.find("tolerance"), std::string::npos) << m;
     EXPECT_NE(m.find("threads"), std::string::npos) << m;
     EXPECT_NE(m.find("transition_floor"), std::string::npos) << m;

@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace duet {
 
@@ -62,6 +63,12 @@ class InvalidArgument : public Error {
  public:
   using Error::Error;
 };
+
+/// The one way options report what is wrong with them (Ceres-style validate()): every problem
+/// collected, each "<field> must be …, got …", thrown together as one InvalidArgument
+/// "<what>: <problem>; <problem>". Nothing is thrown when `problems` is empty. The command line
+/// rewrites the field names as its flags (cli's with_flag_names).
+void throw_problems(const std::string& what, const std::vector<std::string>& problems);
 
 /// A computation that cannot proceed on the given data (e.g. fewer frames than states); the
 /// message says which state, frame or quantity.
