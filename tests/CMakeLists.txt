@@ -8,7 +8,7 @@ endif()
 
 add_library(duet_test_support STATIC test_support.cpp)
 target_include_directories(duet_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(duet_test_support PUBLIC GTest::gtest GTest::gmock)
+target_link_libraries(duet_test_support PUBLIC GTest::gtest GTest::gmock nlohmann_json::nlohmann_json)
 target_compile_definitions(duet_test_support PRIVATE
   DUET_TEST_DATA_DEFAULT="${DUET_TEST_DATA}"
   DUET_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

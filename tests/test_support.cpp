@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 
@@ -64,6 +65,74 @@ int run_command(const std::string& command, std::string* output) {
   int status = ::pclose(pipe);
   if (output != nullptr) *output = text;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string quoted(const std::filesystem::path& path) {
+  const std::string& text = path.native();
+  std::string out;
+  out.reserve(text.size() + 2);
+  out += '\'';
+  out += text;
+  out += '\'';
+  return out;
+}
+
+std::string duet() { return quoted(duet_binary()); }
+
+std::string duet_command(std::string_view arguments) {
+  std::string command = duet();
+  command.reserve(command.size() + 1 + arguments.size());
+  command += ' ';
+  command += arguments;
+  return command;
+}
+
+std::string duet_command(std::initializer_list<std::string> parts) {
+  std::string command = duet();
+  for (const auto& part : parts) {
+    command += ' ';
+    command += part;
+  }
+  return command;
+}
+
+std::string stdout_only(std::string_view command) {
+  static constexpr std::string_view kTail = " 2>/dev/null)";
+  std::string out;
+  out.reserve(1 + command.size() + kTail.size());
+  out += '(';
+  out += command;
+  out += kTail;
+  return out;
+}
+
+int run_text(const std::string& arguments, std::string* output) {
+  return run_command(duet_command(arguments), output);
+}
+
+int run_stdout(const std::string& arguments, std::string* output) {
+  return run_command(stdout_only(duet_command(arguments)), output);
+}
+
+int run_split(const std::string& arguments, std::string* out, std::string* errors) {
+  const TempDir dir;
+  const std::filesystem::path err_file = dir / "stderr.txt";
+  // In a subshell: run_command appends 2>&1, which would otherwise win over this redirection.
+  std::string command(1, '(');
+  command += duet_command(arguments);
+  command += " 2>";
+  command += quoted(err_file);
+  command += ')';
+  const int status = run_command(command, out);
+  if (errors != nullptr) *errors = read_text(err_file);
+  return status;
+}
+
+int run_json(const std::string& arguments, nlohmann::json& out) {
+  std::string text;
+  const int status = run_stdout(arguments, &text);
+  if (status == 0) out = nlohmann::json::parse(text);
+  return status;
 }
 
 }  // namespace duet::test

@@ -21,21 +21,9 @@
 namespace duet {
 namespace {
 
+using test::quoted;
+using test::run_text;
 using test::TempDir;
-
-std::string quoted(const std::filesystem::path& p) {
-  std::string out(1, '\'');
-  out += p.string();
-  out += '\'';
-  return out;
-}
-
-int run_duet(const std::string& arguments, std::string* output) {
-  std::string command = quoted(test::duet_binary());
-  command += ' ';
-  command += arguments;
-  return test::run_command(command, output);
-}
 
 // Two one-point people in runs of 50 frames: A at x = 0 or 500 mm, B at z = 0 or 1000 mm by
 // state, N(0, 10²) noise per coordinate.
@@ -83,7 +71,7 @@ TEST(BadCovarianceCli, RespondRefusesADualModelWithAnIndefiniteCovariance) {
   write_pose_csv(dir / "a.csv", pair.a);
   std::string output;
   model.save((dir / "good.duet").string());
-  ASSERT_EQ(run_duet("respond --model " + quoted(dir / "good.duet") + " --input " +
+  ASSERT_EQ(run_text("respond --model " + quoted(dir / "good.duet") + " --input " +
                          quoted(dir / "a.csv") + " --out " + quoted(dir / "good.csv"),
                      &output),
             0)
@@ -93,7 +81,7 @@ TEST(BadCovarianceCli, RespondRefusesADualModelWithAnIndefiniteCovariance) {
   nlohmann::json body = model.to_json();
   body["emission_a"]["covariances"][1] = indefinite_3x3();
   write_model_file(dir / "bad.duet", "dual", body);
-  const int status = run_duet("respond --model " + quoted(dir / "bad.duet") + " --input " +
+  const int status = run_text("respond --model " + quoted(dir / "bad.duet") + " --input " +
                                   quoted(dir / "a.csv") + " --out " + quoted(dir / "bad.csv"),
                               &output);
   expect_refused(status, output, dir / "bad.duet", "dual.emission_a.covariances[1]",
@@ -112,7 +100,7 @@ TEST(BadCovarianceCli, ScoreRefusesAnHmmModelWithAnIndefiniteCovariance) {
   std::string output;
   save_motion_model(dir / "good.duet", model);
   ASSERT_EQ(
-      run_duet("score --model " + quoted(dir / "good.duet") + " --input " + quoted(dir / "a.csv"),
+      run_text("score --model " + quoted(dir / "good.duet") + " --input " + quoted(dir / "a.csv"),
                &output),
       0)
       << output;
@@ -120,7 +108,7 @@ TEST(BadCovarianceCli, ScoreRefusesAnHmmModelWithAnIndefiniteCovariance) {
   nlohmann::json body = model.to_json();
   body["hmm"]["covariances"][0] = indefinite_3x3();
   write_model_file(dir / "bad.duet", "hmm", body);
-  const int status = run_duet(
+  const int status = run_text(
       "score --model " + quoted(dir / "bad.duet") + " --input " + quoted(dir / "a.csv"), &output);
   expect_refused(status, output, dir / "bad.duet", "hmm.covariances[0]", {});
 }

@@ -29,16 +29,12 @@ constexpr int kHeight = 120;
 constexpr int kVideoFrames = 8;
 const cv::Scalar kBackground(90, 160, 90);  // BGR; flat, so MJPG keeps it nearly exact
 
-std::string quoted(const fs::path& path) {
-  std::string text = "'";
-  text += path.string();
-  text += "'";
-  return text;
-}
-// run_command merges standard error; the subshell keeps the progress lines out of the JSON.
-std::string duet_command(const std::string& args, bool stdout_only = false) {
-  std::string command = "(" + quoted(duet_binary()) + " composite " + args;
-  command += stdout_only ? " 2>/dev/null)" : ")";
+// `duet composite <args>` in a subshell. run_command merges standard error; with `json_only` the
+// subshell drops it, keeping the progress lines out of the JSON.
+std::string composite_command(const std::string& args, bool json_only = false) {
+  std::string command(1, '(');
+  command += duet_command("composite " + args);
+  command += json_only ? " 2>/dev/null)" : ")";
   return command;
 }
 
@@ -134,18 +130,19 @@ TEST_F(CompositeCli, WritesTheVideoAndFramesWithCharacterAndOcclusion) {
   const fs::path out = dir_ / "out" / "composite.mp4";
   fs::create_directories(out.parent_path());
   std::string log;
-  ASSERT_EQ(run_command(duet_command(base_args(out) + " --silhouettes " + quoted(dir_ / "sil") +
-                                     " --frames-dir " + quoted(dir_ / "frames")),
-                        &log),
-            0)
+  ASSERT_EQ(
+      run_command(composite_command(base_args(out) + " --silhouettes " + quoted(dir_ / "sil") +
+                                    " --frames-dir " + quoted(dir_ / "frames")),
+                  &log),
+      0)
       << log;
   EXPECT_NE(log.find("fewer than the video; stopped after 6"), std::string::npos) << log;
   EXPECT_NE(log.find("resampled to the video's 30 fps"), std::string::npos) << log;
 
   std::string output;
-  ASSERT_EQ(run_command(duet_command(base_args(out) + " --silhouettes " + quoted(dir_ / "sil") +
-                                         " --force --json",
-                                     true),
+  ASSERT_EQ(run_command(composite_command(base_args(out) + " --silhouettes " +
+                                              quoted(dir_ / "sil") + " --force --json",
+                                          true),
                         &output),
             0)
       << output;
@@ -223,11 +220,11 @@ TEST_F(CompositeCli, UnitAppliesToTheCharacterOnly) {
   write_body(dir_ / "b_m.csv", in_metres, 6, 30.0);
   const fs::path out = dir_ / "metres.mp4";
   std::string output;
-  ASSERT_EQ(run_command(duet_command("--video " + quoted(video_) + " --camera " +
-                                         quoted(dir_ / "cam.json") + " --character " +
-                                         quoted(dir_ / "b_m.csv") + " --unit m --person " +
-                                         quoted(dir_ / "a.csv") + " --json --out " + quoted(out),
-                                     true),
+  ASSERT_EQ(run_command(composite_command(
+                            "--video " + quoted(video_) + " --camera " + quoted(dir_ / "cam.json") +
+                                " --character " + quoted(dir_ / "b_m.csv") + " --unit m --person " +
+                                quoted(dir_ / "a.csv") + " --json --out " + quoted(out),
+                            true),
                         &output),
             0)
       << output;
@@ -242,7 +239,7 @@ TEST_F(CompositeCli, MissingVideoFailsWithoutOutput) {
   const std::string args = "--video " + quoted(dir_ / "missing.avi") + " --camera " +
                            quoted(dir_ / "cam.json") + " --character " + quoted(dir_ / "b.csv") +
                            " --out " + quoted(out);
-  EXPECT_NE(run_command(duet_command(args), &log), 0) << log;
+  EXPECT_NE(run_command(composite_command(args), &log), 0) << log;
   EXPECT_NE(log.find("missing.avi"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(dir_ / "out.avi"));
@@ -255,10 +252,11 @@ TEST_F(CompositeCli, WrongSizeSilhouettesFailWithoutOutput) {
     ASSERT_TRUE(cv::imwrite((dir_ / "small" / cv::format("frame_%06d.png", f)).string(), small));
   const fs::path out = dir_ / "out.mp4";
   std::string log;
-  EXPECT_NE(run_command(duet_command(base_args(out) + " --silhouettes " + quoted(dir_ / "small") +
-                                     " --frames-dir " + quoted(dir_ / "frames")),
-                        &log),
-            0)
+  EXPECT_NE(
+      run_command(composite_command(base_args(out) + " --silhouettes " + quoted(dir_ / "small") +
+                                    " --frames-dir " + quoted(dir_ / "frames")),
+                  &log),
+      0)
       << log;
   EXPECT_NE(log.find("silhouettes"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(out));
@@ -277,7 +275,7 @@ TEST_F(CompositeCli, NanCameraFailsWithoutOutput) {
   std::string log;
   const std::string args = "--video " + quoted(video_) + " --camera " + quoted(dir_ / "nan.json") +
                            " --character " + quoted(dir_ / "b.csv") + " --out " + quoted(out);
-  const int status = run_command(duet_command(args), &log);
+  const int status = run_command(composite_command(args), &log);
   EXPECT_NE(status, 0) << log;
   EXPECT_NE(log.find("nan.json"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(out));
@@ -286,10 +284,10 @@ TEST_F(CompositeCli, NanCameraFailsWithoutOutput) {
 TEST_F(CompositeCli, BadOptionsAreListedTogether) {
   const fs::path out = dir_ / "out.mp4";
   std::string log;
-  EXPECT_EQ(run_command(
-                duet_command(base_args(out) + " --shadow-opacity 2 --light 1,-1,0 --silhouettes " +
-                             quoted(dir_ / "sil") + " --height 5000"),
-                &log),
+  EXPECT_EQ(run_command(composite_command(base_args(out) +
+                                          " --shadow-opacity 2 --light 1,-1,0 --silhouettes " +
+                                          quoted(dir_ / "sil") + " --height 5000"),
+                        &log),
             2)
       << log;
   EXPECT_NE(log.find("--shadow-opacity"), std::string::npos) << log;

@@ -15,12 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string duet_command(const std::string& args) {
-  return "'" + duet_binary().string() + "' " + args;
-}
-
-std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
-
 class EvalTrackVideoCli : public ::testing::Test {
  protected:
   void SetUp() override {

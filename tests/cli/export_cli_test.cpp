@@ -19,28 +19,16 @@ namespace duet {
 namespace {
 
 using test::data_dir;
+using test::duet;
 using test::duet_binary;
+using test::quoted;
 using test::run_command;
 using test::TempDir;
 
-std::string quoted(const std::filesystem::path& p) {
-  std::string out(1, '\'');
-  out += p.string();
-  out += '\'';
-  return out;
-}
-std::string duet() { return quoted(duet_binary()); }
-
 // Runs duet with `arguments`; stdout (JSON) parsed into `json` on success, stderr into `errors`.
-int run_duet(const std::string& arguments, nlohmann::json* json, std::string* errors,
-             const TempDir& dir) {
+int run_duet(const std::string& arguments, nlohmann::json* json, std::string* errors) {
   std::string out;
-  const auto err_file = dir / "stderr.txt";
-  // In a subshell: run_command appends 2>&1, which would otherwise win over this redirection.
-  std::string command(1, '(');
-  command += duet() + " " + arguments + " 2>" + quoted(err_file) + ")";
-  const int status = run_command(command, &out);
-  if (errors) *errors = test::read_text(err_file);
+  const int status = test::run_split(arguments, &out, errors);
   if (status == 0 && json) *json = nlohmann::json::parse(out);
   return status;
 }
@@ -69,7 +57,7 @@ TEST(ExportCli, BvhFittedOntoTheTrialsOwnSkeletonReproducesItsPositions) {
   ASSERT_EQ(run_duet("export --motion " + quoted(csv) + " --out " + quoted(dir / "fit.bvh") +
                          " --skeleton " + quoted(data_dir() / "cmu/19_01.bvh") +
                          " --skeleton-unit cmu --json",
-                     &summary, &errors, dir),
+                     &summary, &errors),
             0)
       << errors;
   EXPECT_EQ(summary["format"], "bvh");
@@ -106,7 +94,7 @@ TEST(ExportCli, CsvAndTrcAreWrittenAsTheyAre) {
     nlohmann::json summary;
     ASSERT_EQ(
         run_duet("export --motion " + quoted(csv) + " --out " + quoted(dir / name) + " --json",
-                 &summary, nullptr, dir),
+                 &summary, nullptr),
         0);
     EXPECT_FALSE(summary.contains("fit"));
     const MotionClip copy = read_mm(dir / name);
@@ -123,11 +111,11 @@ TEST(ExportCli, BvhWithoutASkeletonIsABadOption) {
   const auto csv = positions_csv(dir);
   std::string errors;
   EXPECT_EQ(run_duet("export --motion " + quoted(csv) + " --out " + quoted(dir / "b.bvh"), nullptr,
-                     &errors, dir),
+                     &errors),
             2);
   EXPECT_NE(errors.find("BVH output needs --skeleton"), std::string::npos) << errors;
   EXPECT_EQ(run_duet("export --motion " + quoted(csv) + " --out " + quoted(dir / "b.xyz"), nullptr,
-                     &errors, dir),
+                     &errors),
             2);
   EXPECT_NE(errors.find(".csv (pose CSV), .trc or .bvh"), std::string::npos) << errors;
   EXPECT_FALSE(std::filesystem::exists(dir / "b.bvh"));
@@ -143,7 +131,7 @@ TEST(ExportCli, PointsThatNameNoJointAreRefusedWithoutOutput) {
       run_duet("export --motion " + quoted(data_dir() / "hhi/shaking/pair_1_rec_1_user_1.txt") +
                    " --out " + quoted(dir / "b.bvh") + " --skeleton " +
                    quoted(data_dir() / "cmu/19_01.bvh"),
-               nullptr, &errors, dir),
+               nullptr, &errors),
       2);
   EXPECT_NE(errors.find("none of its 8 points names a joint"), std::string::npos) << errors;
   EXPECT_NE(errors.find("19_01.bvh"), std::string::npos) << errors;
@@ -159,7 +147,7 @@ TEST(ExportCli, UnreadableSkeletonIsExitThree) {
   std::string errors;
   EXPECT_EQ(run_duet("export --motion " + quoted(csv) + " --out " + quoted(dir / "b.bvh") +
                          " --skeleton " + quoted(dir / "broken.bvh"),
-                     nullptr, &errors, dir),
+                     nullptr, &errors),
             3);
   EXPECT_NE(errors.find("broken.bvh"), std::string::npos) << errors;
   EXPECT_FALSE(std::filesystem::exists(dir / "b.bvh"));
@@ -179,19 +167,19 @@ TEST(RespondCli, WritesBvhOnTheGivenSkeleton) {
                               " --drop-first 1 --unit cmu --decoder standard --out ";
   std::string errors;
   // Refused before any decoding: no skeleton for a .bvh output.
-  EXPECT_EQ(run_duet(respond + quoted(dir / "b.bvh"), nullptr, &errors, dir), 2);
+  EXPECT_EQ(run_duet(respond + quoted(dir / "b.bvh"), nullptr, &errors), 2);
   EXPECT_NE(errors.find("--out-skeleton"), std::string::npos) << errors;
   EXPECT_FALSE(std::filesystem::exists(dir / "b.bvh"));
 
   nlohmann::json summary;
   ASSERT_EQ(run_duet(respond + quoted(dir / "b.bvh") + " --out-skeleton " +
                          quoted(cmu / "19_01.bvh") + " --json",
-                     &summary, &errors, dir),
+                     &summary, &errors),
             0)
       << errors;
   EXPECT_EQ(summary["fit"]["matched_points"], 38);
   // The same B as pose CSV, to compare the BVH's positions with.
-  ASSERT_EQ(run_duet(respond + quoted(dir / "b.csv"), nullptr, &errors, dir), 0) << errors;
+  ASSERT_EQ(run_duet(respond + quoted(dir / "b.csv"), nullptr, &errors), 0) << errors;
   const MotionClip generated = read_mm(dir / "b.csv");
   const MotionClip fitted = read_mm(dir / "b.bvh", kCmuUnitMm);
   ASSERT_EQ(fitted.frames(), generated.frames());

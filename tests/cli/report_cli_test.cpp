@@ -25,17 +25,13 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::duet_binary;
+using test::quoted;
 using test::read_text;
 using test::run_command;
+using test::run_text;
 using test::TempDir;
 using test::write_text;
 using ::testing::HasSubstr;
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
-
-int run_duet(const std::string& arguments, std::string* output = nullptr) {
-  return run_command(quoted(duet_binary()) + " " + arguments, output);
-}
 
 // DUET_DATA as the page defines it: `const DUET_DATA = <json>;` in its own <script>.
 nlohmann::json page_data(const fs::path& page) {
@@ -98,7 +94,7 @@ class PlantedReport : public ::testing::Test {
     write_pose_csv(*dir_ / "planted.csv", planted_clip());
     std::string output;
     status_ =
-        run_duet("report --model " + quoted(*dir_ / "planted.duet") + " --input " +
+        run_text("report --model " + quoted(*dir_ / "planted.duet") + " --input " +
                      quoted(*dir_ / "planted.csv") + " --out " + quoted(*dir_ / "planted.html"),
                  &output);
     output_ = new std::string(output);
@@ -205,7 +201,7 @@ TEST_F(PlantedReport, PointsAreTheFramesInThePlaneColouredByViterbiState) {
 
 TEST_F(PlantedReport, TwoSigmaEllipsesAreTwiceAsLarge) {
   const fs::path page = *dir_ / "two_sigma.html";
-  ASSERT_EQ(run_duet("report --model " + quoted(*dir_ / "planted.duet") + " --sigma 2 --out " +
+  ASSERT_EQ(run_text("report --model " + quoted(*dir_ / "planted.duet") + " --sigma 2 --out " +
                      quoted(page)),
             0);
   const nlohmann::json data = page_data(page);
@@ -251,7 +247,7 @@ TEST(ReportCli, PageFromATrainedModelIsSelfContainedAndDrawsInChromium) {
   write_text(dir / "viewer.html", "<!DOCTYPE html><title>viewer</title><p>viewer</p>\n");
 
   const fs::path page = dir / "report.html";
-  ASSERT_EQ(run_duet("report --out " + quoted(page) + " --model " + quoted(dir / "m.duet") +
+  ASSERT_EQ(run_text("report --out " + quoted(page) + " --model " + quoted(dir / "m.duet") +
                          " --input " + quoted(dir / "wavy.csv") + " --metrics " +
                          quoted(dir / "train.json") + " --errors " + quoted(dir / "respond.csv") +
                          " " + quoted(dir / "track_error.csv") + " --stills " +
@@ -331,7 +327,7 @@ TEST_P(ReportBadInput, FailsClearlyAndLeavesNoPage) {
   const std::size_t files_before =
       static_cast<std::size_t>(std::distance(fs::directory_iterator(dir.path()), {}));
   std::string output;
-  EXPECT_EQ(run_duet("report --out " + quoted(dir / "out.html") + " " + arguments, &output),
+  EXPECT_EQ(run_text("report --out " + quoted(dir / "out.html") + " " + arguments, &output),
             GetParam().status)
       << output;
   EXPECT_THAT(output, HasSubstr(GetParam().message));

@@ -24,29 +24,13 @@ namespace duet {
 namespace {
 
 using test::data_dir;
+using test::duet;
 using test::duet_binary;
+using test::quoted;
 using test::read_text;
 using test::run_command;
+using test::run_json;
 using test::TempDir;
-
-// Built by appending: GCC 12 warns falsely (-Wrestrict) on "'" + string + "'".
-std::string quoted(const std::filesystem::path& p) {
-  std::string out(1, '\'');
-  out += p.string();
-  out += '\'';
-  return out;
-}
-std::string duet() { return quoted(duet_binary()); }
-
-// stdout only: warnings and the progress bar go to standard error.
-int run_json(const std::string& arguments, nlohmann::json& out) {
-  std::string text;
-  std::string command(1, '(');  // appended: see quoted()
-  command += duet() + " " + arguments + " 2>/dev/null)";
-  const int status = run_command(command, &text);
-  if (status == 0) out = nlohmann::json::parse(text);
-  return status;
-}
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;

@@ -28,33 +28,16 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::data_dir;
+using test::duet;
 using test::duet_binary;
+using test::quoted;
 using test::run_command;
+using test::run_json;
+using test::run_text;
 using test::TempDir;
 
-std::string quoted(const fs::path& p) {
-  std::string out(1, '\'');
-  out += p.string();
-  out += '\'';
-  return out;
-}
-std::string duet() { return quoted(duet_binary()); }
 std::string cmu(const std::string& trial) { return quoted(data_dir() / "cmu" / (trial + ".bvh")); }
 const std::string kRead = " --unit cmu --drop-first 1";
-
-// stdout only: warnings and progress bars go to standard error.
-int run_json(const std::string& arguments, nlohmann::json& out) {
-  std::string text;
-  std::string command(1, '(');
-  command += duet() + " " + arguments + " 2>/dev/null)";
-  const int status = run_command(command, &text);
-  if (status == 0) out = nlohmann::json::parse(text);
-  return status;
-}
-// stdout and stderr together (for the error message).
-int run_text(const std::string& arguments, std::string& out) {
-  return run_command(duet() + " " + arguments, &out);
-}
 
 bool is_png(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -189,25 +172,25 @@ TEST_F(SegmentCli, SplitBadParametersAreClearAndWriteNothing) {
       " --plot " + quoted(out / "plots") + " --out-dir " + quoted(out / "parts");
   std::string text;
   // Element longer than the 76-frame curve: bad options.
-  EXPECT_EQ(run_text(split_args() + " --element 500" + outputs, text), 2) << text;
+  EXPECT_EQ(run_text(split_args() + " --element 500" + outputs, &text), 2) << text;
   EXPECT_TRUE(contains(text, "length 500 is longer than the curve")) << text;
   // A threshold no peak reaches: a computation that finds nothing.
-  EXPECT_EQ(run_text(split_args() + " --threshold 1000000" + outputs, text), 1) << text;
+  EXPECT_EQ(run_text(split_args() + " --threshold 1000000" + outputs, &text), 1) << text;
   EXPECT_TRUE(contains(text, "no peak of the top-hat")) << text;
   EXPECT_TRUE(contains(text, "threshold 1e+06")) << text;
   // Missing files name themselves.
   EXPECT_NE(run_text("split --model " + quoted(dual()) + " --pair " + quoted(out / "none.bvh") +
                          " " + cmu("19_01") + kRead + outputs,
-                     text),
+                     &text),
             0);
   EXPECT_TRUE(contains(text, (out / "none.bvh").string() + ": no such file")) << text;
   EXPECT_NE(run_text("split --model " + quoted(out / "none.duet") + " --pair " + cmu("18_01") +
                          " " + cmu("19_01") + kRead + outputs,
-                     text),
+                     &text),
             0);
   EXPECT_TRUE(contains(text, (out / "none.duet").string())) << text;
   // Every problem of the options at once.
-  EXPECT_EQ(run_text(split_args() + " --element 0 --window 1" + outputs, text), 2) << text;
+  EXPECT_EQ(run_text(split_args() + " --element 0 --window 1" + outputs, &text), 2) << text;
   EXPECT_TRUE(contains(text, "--window must be ≥ 2")) << text;
   EXPECT_TRUE(contains(text, "element")) << text;
   EXPECT_TRUE(fs::is_empty(out.path())) << "a failed split left output behind";
@@ -325,24 +308,25 @@ TEST_F(SegmentCli, TrainCombinedBadListsAreListedTogetherAndWriteNothing) {
   TempDir out;
   const fs::path model = out / "bad.duet";
   std::string text;
-  EXPECT_EQ(run_text(train_combined_args(model) + " --split 13,x --states-per-part 3,,4", text), 2)
+  EXPECT_EQ(run_text(train_combined_args(model) + " --split 13,x --states-per-part 3,,4", &text), 2)
       << text;
   EXPECT_TRUE(contains(text, "--split: 'x' (field 2 of '13,x') is not an integer")) << text;
   EXPECT_TRUE(contains(text, "--states-per-part: '' (field 2 of '3,,4') is not an integer"))
       << text;
-  EXPECT_EQ(run_text(train_combined_args(model) + " --split 13 --states-per-part 3,0", text), 2)
+  EXPECT_EQ(run_text(train_combined_args(model) + " --split 13 --states-per-part 3,0", &text), 2)
       << text;
   EXPECT_TRUE(contains(text, "--states-per-part: 0 (field 2 of '3,0') is less than 1")) << text;
-  EXPECT_EQ(run_text(train_combined_args(model) + " --split 13, --states-per-part 3,3", text), 2)
+  EXPECT_EQ(run_text(train_combined_args(model) + " --split 13, --states-per-part 3,3", &text), 2)
       << text;
   EXPECT_TRUE(contains(text, "field 2 of '13,'")) << text;
-  EXPECT_EQ(run_text(train_combined_args(model) + " --split 13", text), 2) << text;
+  EXPECT_EQ(run_text(train_combined_args(model) + " --split 13", &text), 2) << text;
   EXPECT_TRUE(contains(text, "give exactly one of --states-per-part")) << text;
   // A split past the end of the 76 frames.
-  EXPECT_NE(run_text(train_combined_args(model) + " --split 500 --states-per-part 2,2", text), 0);
+  EXPECT_NE(run_text(train_combined_args(model) + " --split 500 --states-per-part 2,2", &text), 0);
   EXPECT_TRUE(contains(text, "500")) << text;
   // More parts than state counts.
-  EXPECT_NE(run_text(train_combined_args(model) + " --split 13,40 --states-per-part 2,2", text), 0);
+  EXPECT_NE(run_text(train_combined_args(model) + " --split 13,40 --states-per-part 2,2", &text),
+            0);
   EXPECT_TRUE(fs::is_empty(out.path())) << "a failed training left a model behind";
 }
 
@@ -411,7 +395,7 @@ TEST_F(SegmentCli, EvalCombinedRefusesBadOptionsTogetherWithoutOutput) {
                          " --split 13,y --states-per-part 3,4,4 --frame room --particles 1"
                          " --plot " +
                          quoted(out / "plots"),
-                     text),
+                     &text),
             2)
       << text;
   EXPECT_TRUE(contains(text, "--split: 'y'")) << text;

@@ -14,22 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Built with += : GCC 12 warns falsely (-Wrestrict) on long chains of string operator+.
-std::string quoted(const fs::path& path) {
-  std::string text = "'";
-  text += path.string();
-  text += "'";
-  return text;
-}
-std::string duet_command(std::initializer_list<std::string> parts) {
-  std::string command = quoted(duet_binary());
-  for (const auto& part : parts) {
-    command += ' ';
-    command += part;
-  }
-  return command;
-}
-
 // A camera 4 m in front of the origin looking back at it (see tests/render/cmu_body_test.cpp).
 const char* kCamera = R"({"width": 160, "height": 120,
   "K": [200, 0, 80, 0, 200, 60, 0, 0, 1], "dist": [0, 0, 0, 0, 0],

@@ -22,15 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string duet_command(const std::string& args) {
-  return "'" + duet_binary().string() + "' " + args;
-}
-
-std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
-
-// run_command appends 2>&1; the subshell keeps the progress bar out of the JSON on stdout.
-std::string stdout_only(const std::string& command) { return "(" + command + " 2>/dev/null)"; }
-
 // A body-frame model of 18_01 + 19_01 (8 states) trained through the library: the CLI's
 // `train hmm` may not offer --frame body yet. The tracked slice is part of its training data:
 // this test checks the command's machinery; held-out accuracy is `duet eval track`'s job.

@@ -13,19 +13,10 @@ namespace {
 
 using test::data_dir;
 using test::duet_binary;
+using test::quoted;
 using test::run_command;
+using test::run_json;
 using test::TempDir;
-
-std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
-
-// stdout only: warnings and the progress bar go to standard error.
-int run_json(const std::string& arguments, nlohmann::json& out) {
-  std::string text;
-  const int status =
-      run_command("(" + quoted(duet_binary()) + " " + arguments + " 2>/dev/null)", &text);
-  if (status == 0) out = nlohmann::json::parse(text);
-  return status;
-}
 
 TEST(TrainHmmCli, TrainsScoresAndShowsTheHandshakeModel) {
   DUET_REQUIRE_DATA("cmu/18_01.bvh");

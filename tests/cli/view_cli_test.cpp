@@ -20,22 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// Built with += : GCC 12 warns falsely (-Wrestrict) on long chains of string operator+.
-std::string quoted(const fs::path& path) {
-  std::string text = "'";
-  text += path.string();
-  text += "'";
-  return text;
-}
-std::string duet_command(std::initializer_list<std::string> parts) {
-  std::string command = quoted(duet_binary());
-  for (const auto& part : parts) {
-    command += ' ';
-    command += part;
-  }
-  return command;
-}
-
 // A standing pose of the 20 body vertices (mm, Y up, facing +Z), centred on x = 0.
 const double kPose[kBodyVertexCount][3] = {
     {0, 1750, 0},    {0, 1500, 0},    {0, 1300, 0},   {0, 950, 0},      // head … pelvis
