@@ -35,10 +35,7 @@ TEST(DemoCli, QuickRunWritesEverythingItPromises) {
   TempDir dir;
   const fs::path out = dir / "demo";
   std::string output;
-  ASSERT_EQ(run_command(
-                "'" + duet_binary().string() + "' demo --quick --json --out '" + out.string() + "'",
-                &output),
-            0)
+  ASSERT_EQ(run_command(duet_command("demo --quick --json --out " + quoted(out)), &output), 0)
       << output;
   const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
   const auto& headline = summary.at("headline");
@@ -108,10 +105,9 @@ TEST(DemoCli, SquatsSceneHoldsOutTheSecondHalf) {
   TempDir dir;
   const fs::path out = dir / "demo";
   std::string output;
-  ASSERT_EQ(run_command("'" + duet_binary().string() +
-                            "' demo --scene squats --quick --json --out '" + out.string() + "'",
-                        &output),
-            0)
+  ASSERT_EQ(
+      run_command(duet_command("demo --scene squats --quick --json --out " + quoted(out)), &output),
+      0)
       << output;
   const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
   EXPECT_EQ(summary.at("headline").at("scene"), "squats");
@@ -126,10 +122,9 @@ TEST(DemoCli, StreetSceneTracksARealPedestrianAndWritesTheCompanion) {
   TempDir dir;
   const fs::path out = dir / "demo";
   std::string output;
-  ASSERT_EQ(run_command("'" + duet_binary().string() +
-                            "' demo --scene street --quick --json --out '" + out.string() + "'",
-                        &output),
-            0)
+  ASSERT_EQ(
+      run_command(duet_command("demo --scene street --quick --json --out " + quoted(out)), &output),
+      0)
       << output;
   const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
   const auto& headline = summary.at("headline");
@@ -152,9 +147,7 @@ TEST(DemoCli, StreetSceneTracksARealPedestrianAndWritesTheCompanion) {
 TEST(DemoCli, AnUnknownSceneIsAFlagError) {
   TempDir dir;
   std::string output;
-  EXPECT_EQ(run_command("'" + duet_binary().string() + "' demo --scene tango --out '" +
-                            (dir / "demo").string() + "'",
-                        &output),
+  EXPECT_EQ(run_command(duet_command("demo --scene tango --out " + quoted(dir / "demo")), &output),
             2);
   EXPECT_THAT(output, ::testing::HasSubstr("--scene"));
   EXPECT_FALSE(fs::exists(dir / "demo"));

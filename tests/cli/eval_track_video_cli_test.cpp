@@ -51,12 +51,10 @@ class EvalTrackVideoCli : public ::testing::Test {
 TEST_F(EvalTrackVideoCli, OnePersonFourFramesGivesJsonCsvAndOverlay) {
   std::string output;
   const int status = run_command(
-      "(" +
-          duet_command(fmt::format("{} --model {} --persons 15 --frames 4 --layers 4 "
-                                   "--particles 64 --threads 2 --csv {} --overlay {} --json",
-                                   base(), quoted(model()), quoted(dir_ / "rows.csv"),
-                                   quoted(dir_ / "overlay.avi"))) +
-          " 2>/dev/null)",
+      stdout_only(duet_command(fmt::format(
+          "{} --model {} --persons 15 --frames 4 --layers 4 "
+          "--particles 64 --threads 2 --csv {} --overlay {} --json",
+          base(), quoted(model()), quoted(dir_ / "rows.csv"), quoted(dir_ / "overlay.avi")))),
       &output);
   ASSERT_EQ(status, 0) << output;
   const nlohmann::json json = nlohmann::json::parse(output);

@@ -13,10 +13,6 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-std::string duet_command(const std::string& args) {
-  return "'" + duet_binary().string() + "' " + args;
-}
-
 TEST(FoundationCli, HelpListsEverySubcommand) {
   std::string output;
   ASSERT_EQ(run_command(duet_command("--help"), &output), 0) << output;

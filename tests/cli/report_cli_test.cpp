@@ -231,9 +231,10 @@ TEST(ReportCli, PageFromATrainedModelIsSelfContainedAndDrawsInChromium) {
   std::string output;
   // Only its standard output (the JSON summary) goes to the metrics file.
   ASSERT_EQ(
-      run_command("(" + quoted(duet_binary()) + " train hmm --input " + quoted(dir / "wavy.csv") +
-                      " --frame room --states 3 --seed 2 --json --out " + quoted(dir / "m.duet") +
-                      " 2>/dev/null) > " + quoted(dir / "train.json"),
+      run_command(test::stdout_only(test::duet_command(
+                      "train hmm --input " + quoted(dir / "wavy.csv") +
+                      " --frame room --states 3 --seed 2 --json --out " + quoted(dir / "m.duet"))) +
+                      " > " + quoted(dir / "train.json"),
                   &output),
       0)
       << output;

@@ -123,14 +123,20 @@ TEST(TrainHmmCli, AnAddedRestPoseIsDroppedAsDropFirstOneWould) {
   std::string inputs;
   for (const char* trial :
        {"18_01", "19_01", "18_04", "19_04", "18_06", "19_06", "20_04", "21_04", "22_14", "23_14"}) {
-    inputs += " " + quoted(data_dir() / "cmu" / (std::string(trial) + ".bvh"));
+    inputs += ' ';
+    inputs += quoted(data_dir() / "cmu" / (std::string(trial) + ".bvh"));
   }
   const auto train = [&](const std::string& name, const std::string& flags, std::string* err) {
     const auto log = dir / (name + ".log");
-    const int status =
-        run_command("(" + quoted(duet_binary()) + " train hmm --unit cmu --input" + inputs +
-                    " --states 6 --iterations 8 --seed 5 --out " + quoted(dir / (name + ".duet")) +
-                    " " + flags + " 2>" + quoted(log) + ")");
+    // Appended: GCC 12 warns falsely (-Wrestrict) on "(" + string + ….
+    std::string command(1, '(');
+    command += test::duet_command("train hmm --unit cmu --input" + inputs +
+                                  " --states 6 --iterations 8 --seed 5 --out " +
+                                  quoted(dir / (name + ".duet")) + " " + flags);
+    command += " 2>";
+    command += quoted(log);
+    command += ')';
+    const int status = run_command(command);
     if (err != nullptr) *err = test::read_text(log);
     return status;
   };
