@@ -120,9 +120,9 @@ TEST_P(GaussianHmmTraining, OneAndTwoThreadsAreBitIdentical) {
 TEST_P(GaussianHmmTraining, SequenceGroupingIsBitIdentical) {
   std::vector<MatrixXd> data;
   for (const MatrixXd& s : training_data(4)) data.push_back(s);
-  for (const MatrixXd& s : training_data(5))
-    data.push_back(s.topRows(25 * static_cast<Eigen::Index>(data.size()) + 40));
-  data.pop_back();
+  const std::vector<MatrixXd> more = training_data(5);  // 300 frames each
+  for (std::size_t k = 0; k < 5; ++k)  // 190, 215, 240, 265 and 290 frames
+    data.push_back(more[k].topRows(25 * static_cast<Eigen::Index>(data.size()) + 40));
   ASSERT_EQ(data.size(), 11u);
   const std::string one = GaussianHmm::train(data, options_for(4, 1, GetParam())).to_json().dump();
   EXPECT_EQ(GaussianHmm::train(data, options_for(4, 2, GetParam())).to_json().dump(), one);
