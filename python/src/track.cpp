@@ -25,8 +25,8 @@ py::object track(const py::object& video_arg, const py::object& camera_arg,
   FootageTrackingOptions options;
   options.footage = path_string(video_arg);
   options.silhouettes = silhouettes;
-  options.method = method;
-  options.median_frames = median_frames;
+  options.background_model.method = method;
+  options.background_model.median_frames = median_frames;
   options.max_frames = max_frames;
   options.fps = fps;
   options.session.tracker.annealing.layers = layers;

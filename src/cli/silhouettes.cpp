@@ -4,140 +4,109 @@
 // folder or file renamed into place when every frame is done).
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <cctype>
-#include <chrono>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
+#include <optional>
 
 #include "command.hpp"
 #include "common.hpp"
 #include "duet/io/atomic_file.hpp"
 #include "duet/io/error.hpp"
-#include "duet/vision/background.hpp"
+#include "duet/pipeline/silhouette_extraction.hpp"
 #include "duet/vision/video_io.hpp"
 
 namespace duet::cli {
 namespace {
 
+// The library's defaults, so the command's are the same.
+const SilhouetteExtractionOptions kDefaults;
+
 struct SilhouettesArgs {
   std::string video;
   std::string background = "median";
-  std::string method = "horprasert";
+  std::string method = kDefaults.background_model.method;
   std::string out;
-  int median_frames = 50;
-  double detection_rate = 0.999;
-  int open_radius = 1;
-  int close_radius = 2;
-  long max_frames = 0;
+  int median_frames = kDefaults.background_model.median_frames;
+  double detection_rate = kDefaults.background_model.horprasert.detection_rate;
+  int open_radius = kDefaults.background_model.cleanup.open_radius_px;
+  int close_radius = kDefaults.background_model.cleanup.close_radius_px;
+  long max_frames = kDefaults.max_frames;
   bool json = false;
 };
 
-// A video output (VideoFileWriter picks its codec by the name), or else a folder of PNGs.
-bool is_video_output(const std::filesystem::path& out) {
-  std::string ext = out.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext == ".avi" || ext == ".mp4" || ext == ".mkv";
+SilhouetteExtractionOptions to_options(const SilhouettesArgs& a) {
+  SilhouetteExtractionOptions o;
+  o.footage = a.video;
+  o.background_model.method = a.method;
+  if (a.background != "median") o.background_model.background = a.background;
+  o.background_model.median_frames = a.median_frames;
+  o.background_model.horprasert.detection_rate = a.detection_rate;
+  o.background_model.cleanup = MaskCleanup{a.open_radius, a.close_radius};
+  o.max_frames = a.max_frames;
+  return o;
 }
 
-void validate(const SilhouettesArgs& a) {
+// The library checks the values; the command adds its flags' names.
+void validate(const SilhouetteExtractionOptions& options) {
   std::vector<std::string> problems;
-  if (a.method != "horprasert" && a.method != "mog2") {
-    problems.push_back(fmt::format("--method must be horprasert or mog2 (got '{}')", a.method));
-  }
-  if (a.median_frames < 3)
-    problems.push_back(fmt::format("--median-frames must be ≥ 3 (got {})", a.median_frames));
-  if (!(a.detection_rate > 0.5 && a.detection_rate < 1.0)) {
+  for (const std::string& p : options.problems())
     problems.push_back(
-        fmt::format("--detection-rate must be in (0.5, 1) (got {})", a.detection_rate));
-  }
-  if (a.open_radius < 0 || a.close_radius < 0)
-    problems.push_back("--open and --close radii must be ≥ 0");
-  if (a.max_frames < 0) problems.push_back("--max-frames must be ≥ 0");
-  if (!problems.empty()) {
-    std::string all;
-    for (const auto& p : problems) all += "; " + p;
-    throw InvalidArgument("silhouettes" + all);
-  }
-}
-
-std::unique_ptr<BackgroundSubtractor> trained_model(const SilhouettesArgs& a) {
-  std::unique_ptr<BackgroundSubtractor> model;
-  if (a.method == "horprasert") {
-    HorprasertOptions options;
-    options.detection_rate = a.detection_rate;
-    model = std::make_unique<HorprasertBackground>(options);
-  } else {
-    model = std::make_unique<Mog2Background>();
-  }
-  model->cleanup = MaskCleanup{a.open_radius, a.close_radius};
-  if (a.background == "median") {
-    model->train(sample_frames(a.video, a.median_frames), TrainingFrames::with_foreground);
-  } else {
-    // Background-only footage: up to 200 frames spread over it are plenty for E and s.
-    model->train(sample_frames(a.background, 200), TrainingFrames::background_only);
-  }
-  return model;
+        with_flag_names(p, {{"background_model: method", "--method"},
+                            {"background_model: median_frames", "--median-frames"},
+                            {"background_model: horprasert: detection_rate", "--detection-rate"},
+                            {"background_model: cleanup: open_radius_px", "--open"},
+                            {"background_model: cleanup: close_radius_px", "--close"},
+                            {"max_frames", "--max-frames"}}));
+  throw_problems("silhouettes", problems);
 }
 
 void run(const SilhouettesArgs& a) {
-  validate(a);
-  FrameSource source(a.video);  // fails early, before training, on an unreadable video
-  auto model = trained_model(a);
+  const SilhouetteExtractionOptions options = to_options(a);
+  validate(options);
   const std::filesystem::path out_path(a.out);
   std::unique_ptr<VideoFileWriter> video;
   std::unique_ptr<AtomicOutputPath> folder;
-  if (is_video_output(out_path)) {
-    video = open_video(out_path, source.fps() > 0 ? source.fps() : 30.0, source.size(), false);
-  } else {
+  if (!is_video_path(out_path)) {
     folder = std::make_unique<AtomicOutputPath>(out_path);
     std::filesystem::create_directories(folder->temporary());
   }
-  long total = source.frame_count();
-  if (a.max_frames > 0) total = total > 0 ? std::min(total, a.max_frames) : a.max_frames;
-  ProgressBar progress("silhouettes", total);
-  cv::Mat frame, mask;
-  long frames = 0;
-  double foreground_fraction = 0.0;
-  const auto start = std::chrono::steady_clock::now();
-  while ((a.max_frames == 0 || frames < a.max_frames) && source.read(frame)) {
-    model->silhouette(frame, mask);
-    foreground_fraction +=
-        static_cast<double>(cv::countNonZero(mask)) / static_cast<double>(mask.total());
-    if (video) {
-      video->write(mask);
-    } else {
-      const auto file = folder->temporary() / fmt::format("frame_{:06d}.png", frames);
+  std::optional<ProgressBar> progress;
+  const auto on_mask = [&](const cv::Mat& mask, const SilhouetteProgress& p) {
+    if (!progress) progress.emplace("silhouettes", p.frames_expected);
+    if (folder) {
+      const auto file = folder->temporary() / fmt::format("frame_{:06d}.png", p.frames_done - 1);
       if (!cv::imwrite(file.string(), mask))
         throw IoError(fmt::format("{}: cannot write", file.string()));
+    } else {
+      if (!video)
+        video = open_video(out_path, p.footage_fps > 0 ? p.footage_fps : 30.0, mask.size(), false);
+      video->write(mask);
     }
-    ++frames;
-    progress.update(frames);
-  }
-  progress.finish();
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (video) {
-    video->commit();
-  } else {
+    progress->update(p.frames_done);
+  };
+  const SilhouetteExtraction done = extract_silhouettes(options, on_mask);
+  if (progress) progress->finish();
+  if (folder) {
     // A folder cannot be renamed over a non-empty one: the old output goes only once the new one
     // is complete.
     if (std::filesystem::is_directory(out_path)) std::filesystem::remove_all(out_path);
     folder->commit();
+  } else if (video) {
+    video->commit();
+  } else {
+    throw InvalidArgument(fmt::format("silhouettes: {} holds no frames", a.video));
   }
-  const double mean_fraction = frames > 0 ? foreground_fraction / static_cast<double>(frames) : 0.0;
+  const double fps = done.seconds > 0 ? static_cast<double>(done.frames) / done.seconds : 0.0;
   if (a.json) {
-    print_json({{"frames", frames},
-                {"fps", seconds > 0 ? static_cast<double>(frames) / seconds : 0.0},
-                {"method", model->name()},
+    print_json({{"frames", done.frames},
+                {"fps", fps},
+                {"method", done.method},
                 {"background", a.background},
                 {"out", video ? video->path().string() : a.out},
-                {"mean_foreground_fraction", mean_fraction}});
+                {"mean_foreground_fraction", done.mean_foreground_fraction}});
   } else {
-    fmt::print("{}: {} silhouettes ({}, background {}), mean foreground {:.1f} %\n", a.out, frames,
-               model->name(), a.background, 100.0 * mean_fraction);
+    fmt::print("{}: {} silhouettes ({}, background {}), mean foreground {:.1f} %\n", a.out,
+               done.frames, done.method, a.background, 100.0 * done.mean_foreground_fraction);
   }
 }
 
@@ -152,14 +121,19 @@ void setup(CLI::App& root) {
                       "median of the video itself (default)");
   command->add_option("--method", a->method, "horprasert (default) or mog2");
   command
-      ->add_option("--out", a->out, "folder for PNG masks, or a video (.avi, .mp4, .mkv); replaced")
+      ->add_option("--out", a->out,
+                   "folder for PNG masks, or a video (.avi, .mp4, .mkv, .mov); replaced")
       ->required();
-  command->add_option("--median-frames", a->median_frames,
-                      "frames spread over the video for 'median' (default 50)");
+  command->add_option(
+      "--median-frames", a->median_frames,
+      fmt::format("frames spread over the video for 'median', ≥ 3 (default {})", a->median_frames));
   command->add_option("--detection-rate", a->detection_rate,
-                      "Horprasert's target detection rate r (default 0.999)");
-  command->add_option("--open", a->open_radius, "opening radius, px (0 = off; default 1)");
-  command->add_option("--close", a->close_radius, "closing radius, px (0 = off; default 2)");
+                      fmt::format("Horprasert's target detection rate r in (0.5, 1) (default {})",
+                                  a->detection_rate));
+  command->add_option("--open", a->open_radius,
+                      fmt::format("opening radius, px (0 = off; default {})", a->open_radius));
+  command->add_option("--close", a->close_radius,
+                      fmt::format("closing radius, px (0 = off; default {})", a->close_radius));
   command->add_option("--max-frames", a->max_frames, "stop after this many frames (0 = all)");
   command->add_flag("--json", a->json,
                     "print frames, fps and the mean foreground fraction as JSON");

@@ -54,9 +54,9 @@ struct TrackArgs {
   double follow = -1.0;  // < 0: off
   std::string init;
   std::string background = "median";
-  std::string method = kDefaults.method;
+  std::string method = kDefaults.background_model.method;
   std::string edges = "frame";
-  int median_frames = kDefaults.median_frames;
+  int median_frames = kDefaults.background_model.median_frames;
   double fps = kDefaults.fps;
   bool fps_given = false;  // --fps on the command line: it overrides a video's header
   long start_frame = 0;
@@ -75,9 +75,9 @@ std::string with_flag_names(std::string message) {
       {"session: start", "--init"},
       {"start_frame", "--start-frame"},
       {"max_frames", "--max-frames"},
-      {"median_frames", "--median-frames"},
-      {"fps", "--fps"},
-      {"method", "--method"}};
+      {"background_model: median_frames", "--median-frames"},
+      {"background_model: method", "--method"},
+      {"fps", "--fps"}};
   const auto word = [&](std::size_t i) {
     const auto c = static_cast<unsigned char>(message[i]);
     return std::isalnum(c) || c == '_' || c == '-';
@@ -102,9 +102,9 @@ FootageTrackingOptions to_options(const TrackArgs& a) {
   FootageTrackingOptions o;
   o.footage = !a.video.empty() ? a.video : !a.frames.empty() ? a.frames : a.silhouettes;
   o.silhouettes = !a.silhouettes.empty();
-  o.method = a.method;
-  if (a.background != "median") o.background = a.background;
-  o.median_frames = a.median_frames;
+  o.background_model.method = a.method;
+  if (a.background != "median") o.background_model.background = a.background;
+  o.background_model.median_frames = a.median_frames;
   o.fps = a.fps;
   o.fps_overrides_video = a.fps_given;
   o.start_frame = a.start_frame;

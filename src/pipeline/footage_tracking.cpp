@@ -30,12 +30,9 @@ InvalidArgument past_the_end(const FootageTrackingOptions& o, long frames) {
 std::vector<std::string> FootageTrackingOptions::problems() const {
   std::vector<std::string> out;
   if (footage.empty()) out.emplace_back("footage must name a video or a folder of frames");
-  if (!silhouettes && method != "horprasert" && method != "mog2")
-    out.push_back(fmt::format("method is horprasert or mog2, got '{}'", method));
-  if (median_frames < 1)
-    out.push_back(fmt::format("median_frames must be ≥ 1, got {}", median_frames));
-  if (background_frames < 1)
-    out.push_back(fmt::format("background_frames must be ≥ 1, got {}", background_frames));
+  if (!silhouettes)
+    for (const std::string& p : background_model.problems())
+      out.push_back("background_model: " + p);
   if (!(fps > 0.0) || !std::isfinite(fps))
     out.push_back(fmt::format("fps must be positive, got {}", fps));
   if (start_frame < 0) out.push_back(fmt::format("start_frame must be ≥ 0, got {}", start_frame));
@@ -47,10 +44,7 @@ std::vector<std::string> FootageTrackingOptions::problems() const {
   return out;
 }
 
-void FootageTrackingOptions::validate() const {
-  const std::vector<std::string> all = problems();
-  if (!all.empty()) throw InvalidArgument(fmt::format("track; {}", fmt::join(all, "; ")));
-}
+void FootageTrackingOptions::validate() const { throw_problems("track", problems()); }
 
 FootageTrack track_footage(const Camera& camera, MotionModel model,
                            const FootageTrackingOptions& options,
@@ -68,16 +62,8 @@ FootageTrack track_footage(const Camera& camera, MotionModel model,
   }
 
   std::unique_ptr<BackgroundSubtractor> background;
-  if (!options.silhouettes) {
-    background = make_background_subtractor(options.method);
-    if (options.background.empty()) {
-      background->train(sample_frames(options.footage, options.median_frames),
-                        TrainingFrames::with_foreground);
-    } else {
-      background->train(sample_frames(options.background, options.background_frames),
-                        TrainingFrames::background_only);
-    }
-  }
+  if (!options.silhouettes)
+    background = trained_background(options.background_model, options.footage);
   TrackingSessionOptions session_options = options.session;
   session_options.fps = out.fps;
   if (options.silhouettes) session_options.edges_from_frame = false;

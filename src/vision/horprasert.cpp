@@ -10,6 +10,7 @@
 
 #include "duet/io/error.hpp"
 #include "duet/vision/background.hpp"
+#include "duet/vision/video_io.hpp"
 
 namespace duet {
 namespace {
@@ -163,28 +164,77 @@ std::unique_ptr<BackgroundSubtractor> make_background_subtractor(const std::stri
       fmt::format("unknown background method '{}' (expected horprasert or mog2)", method));
 }
 
+std::vector<std::string> MaskCleanup::problems() const {
+  std::vector<std::string> out;
+  if (open_radius_px < 0)
+    out.push_back(fmt::format("open_radius_px must be ≥ 0, got {}", open_radius_px));
+  if (close_radius_px < 0)
+    out.push_back(fmt::format("close_radius_px must be ≥ 0, got {}", close_radius_px));
+  return out;
+}
+
+std::vector<std::string> BackgroundModelOptions::problems() const {
+  std::vector<std::string> out;
+  if (method == "horprasert") {
+    for (const std::string& p : horprasert.problems()) out.push_back("horprasert: " + p);
+  } else if (method == "mog2") {
+    for (const std::string& p : mog2.problems()) out.push_back("mog2: " + p);
+  } else {
+    out.push_back(fmt::format("method must be horprasert or mog2, got '{}'", method));
+  }
+  for (const std::string& p : cleanup.problems()) out.push_back("cleanup: " + p);
+  if (background.empty() && median_frames < 3)
+    out.push_back(fmt::format("median_frames must be ≥ 3, got {}", median_frames));
+  if (!background.empty() && background_frames < 1)
+    out.push_back(fmt::format("background_frames must be ≥ 1, got {}", background_frames));
+  return out;
+}
+
+void BackgroundModelOptions::validate() const { throw_problems("background model", problems()); }
+
+std::unique_ptr<BackgroundSubtractor> trained_background(const BackgroundModelOptions& options,
+                                                         const std::filesystem::path& footage) {
+  options.validate();
+  std::unique_ptr<BackgroundSubtractor> model;
+  if (options.method == "horprasert")
+    model = std::make_unique<HorprasertBackground>(options.horprasert);
+  else
+    model = std::make_unique<Mog2Background>(options.mog2);
+  model->cleanup = options.cleanup;
+  if (options.background.empty())
+    model->train(sample_frames(footage, options.median_frames), TrainingFrames::with_foreground);
+  else
+    model->train(sample_frames(options.background, options.background_frames),
+                 TrainingFrames::background_only);
+  return model;
+}
+
 // --- Horprasert
 // -----------------------------------------------------------------------------------
 
+std::vector<std::string> HorprasertOptions::problems() const {
+  std::vector<std::string> out;
+  if (!(detection_rate > 0.5 && detection_rate < 1.0))
+    out.push_back(fmt::format("detection_rate must be in (0.5, 1), got {}", detection_rate));
+  if (!(alpha_low >= 0.0 && alpha_low < 1.0))
+    out.push_back(fmt::format("alpha_low must be in [0, 1), got {}", alpha_low));
+  if (!(dark_background_level >= 0.0 && dark_background_level <= 255.0))
+    out.push_back(
+        fmt::format("dark_background_level must be in [0, 255], got {}", dark_background_level));
+  const std::pair<const char*, double> floors[] = {{"min_spread", min_spread},
+                                                   {"min_alpha_rms", min_alpha_rms},
+                                                   {"min_cd_rms", min_cd_rms},
+                                                   {"outlier_limit", outlier_limit}};
+  for (const auto& [name, value] : floors)
+    if (!(value > 0.0) || !std::isfinite(value))
+      out.push_back(fmt::format("{} must be finite and > 0, got {}", name, value));
+  return out;
+}
+
+void HorprasertOptions::validate() const { throw_problems("Horprasert options", problems()); }
+
 HorprasertBackground::HorprasertBackground(HorprasertOptions options) : options_(options) {
-  std::vector<std::string> problems;
-  if (!(options_.detection_rate > 0.5 && options_.detection_rate < 1.0)) {
-    problems.push_back(
-        fmt::format("detection_rate must be in (0.5, 1) (got {})", options_.detection_rate));
-  }
-  if (!(options_.alpha_low >= 0.0 && options_.alpha_low < 1.0)) {
-    problems.push_back(fmt::format("alpha_low must be in [0, 1) (got {})", options_.alpha_low));
-  }
-  if (!(options_.min_spread > 0.0) || !(options_.min_alpha_rms > 0.0) ||
-      !(options_.min_cd_rms > 0.0)) {
-    problems.push_back("min_spread, min_alpha_rms and min_cd_rms must be > 0");
-  }
-  if (!(options_.outlier_limit > 0.0)) problems.push_back("outlier_limit must be > 0");
-  if (!problems.empty()) {
-    std::string all;
-    for (const auto& p : problems) all += (all.empty() ? "" : "; ") + p;
-    throw InvalidArgument("Horprasert options: " + all);
-  }
+  options_.validate();
 }
 
 void HorprasertBackground::train(const std::vector<cv::Mat>& frames, TrainingFrames kind) {

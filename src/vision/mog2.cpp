@@ -1,6 +1,7 @@
 // OpenCV's MOG2 (Zivkovic 2004/2006) behind duet's BackgroundSubtractor interface (docs/vision.md).
 #include <fmt/format.h>
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
 
@@ -31,14 +32,21 @@ void check_frame(const cv::Mat& frame, const cv::Size& size) {
 
 }  // namespace
 
+std::vector<std::string> Mog2Options::problems() const {
+  std::vector<std::string> out;
+  if (history < 1) out.push_back(fmt::format("history must be ≥ 1, got {}", history));
+  if (!(var_threshold > 0.0) || !std::isfinite(var_threshold))
+    out.push_back(fmt::format("var_threshold must be finite and > 0, got {}", var_threshold));
+  if (!(learning_rate == -1.0 || (learning_rate >= 0.0 && learning_rate <= 1.0)))
+    out.push_back(fmt::format("learning_rate must be −1 or in [0, 1], got {}", learning_rate));
+  return out;
+}
+
+void Mog2Options::validate() const { throw_problems("MOG2 options", problems()); }
+
 Mog2Background::Mog2Background(Mog2Options options)
     : options_(options), impl_(std::make_unique<Impl>()) {
-  if (options_.history < 1 || !(options_.var_threshold > 0.0)) {
-    throw InvalidArgument(
-        fmt::format("MOG2 options: history must be ≥ 1 (got {}) and "
-                    "var_threshold > 0 (got {})",
-                    options_.history, options_.var_threshold));
-  }
+  options_.validate();
   impl_->model = cv::createBackgroundSubtractorMOG2(options_.history, options_.var_threshold,
                                                     options_.detect_shadows);
 }

@@ -117,9 +117,8 @@ TEST(FootageTrackingOptions, ValidateReportsEveryBadField) {
   FootageTrackingOptions o;
   o.footage = "video.avi";
   EXPECT_TRUE(o.problems().empty());
-  o.method = "magic";
-  o.median_frames = 0;
-  o.background_frames = 0;
+  o.background_model.method = "magic";
+  o.background_model.median_frames = 2;
   o.fps = 0.0;
   o.start_frame = -2;
   o.max_frames = -1;
@@ -127,14 +126,14 @@ TEST(FootageTrackingOptions, ValidateReportsEveryBadField) {
   o.session.fps = 0.0;  // set from the footage: not checked
   using ::testing::StartsWith;
   const std::vector<std::string> problems = o.problems();
-  EXPECT_THAT(problems,
-              ::testing::ElementsAre(StartsWith("method is horprasert or mog2, got 'magic'"),
-                                     StartsWith("median_frames must be ≥ 1, got 0"),
-                                     StartsWith("background_frames must be ≥ 1, got 0"),
-                                     StartsWith("fps must be positive, got 0"),
-                                     StartsWith("start_frame must be ≥ 0, got -2"),
-                                     StartsWith("max_frames must be ≥ 0, got -1"),
-                                     StartsWith("session: follow_margin must be in [0, 10]")));
+  EXPECT_THAT(
+      problems,
+      ::testing::ElementsAre(
+          StartsWith("background_model: method must be horprasert or mog2, got 'magic'"),
+          StartsWith("background_model: median_frames must be ≥ 3, got 2"),
+          StartsWith("fps must be positive, got 0"), StartsWith("start_frame must be ≥ 0, got -2"),
+          StartsWith("max_frames must be ≥ 0, got -1"),
+          StartsWith("session: follow_margin must be in [0, 10]")));
   try {
     o.validate();
     FAIL() << "validate() accepted bad options";
@@ -145,7 +144,7 @@ TEST(FootageTrackingOptions, ValidateReportsEveryBadField) {
   EXPECT_THAT(none.problems(), ::testing::ElementsAre(StartsWith("footage must name")));
   none.footage = "frames";
   none.silhouettes = true;
-  none.method = "ignored for silhouettes";
+  none.background_model.method = "ignored for silhouettes";
   EXPECT_TRUE(none.problems().empty());
 }
 

@@ -1,8 +1,12 @@
 // Background subtraction on synthetic frames with a known mask and a cast shadow.
 #include "duet/vision/background.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "duet/io/error.hpp"
@@ -216,6 +220,70 @@ TEST(ScoreMask, HandComputed) {
   EXPECT_DOUBLE_EQ(s.precision, 0.5);
   EXPECT_DOUBLE_EQ(s.recall, 0.5);
   EXPECT_DOUBLE_EQ(s.iou, 10.0 / 30.0);
+}
+
+TEST(BackgroundModelOptions, ProblemsNameEveryBadField) {
+  BackgroundModelOptions o;
+  EXPECT_TRUE(o.problems().empty());
+  o.horprasert.detection_rate = 0.4;
+  o.horprasert.outlier_limit = std::numeric_limits<double>::infinity();
+  o.cleanup.open_radius_px = -1;
+  o.median_frames = 2;
+  using ::testing::StartsWith;
+  EXPECT_THAT(o.problems(),
+              ::testing::ElementsAre(
+                  StartsWith("horprasert: detection_rate must be in (0.5, 1), got 0.4"),
+                  StartsWith("horprasert: outlier_limit must be finite and > 0, got inf"),
+                  StartsWith("cleanup: open_radius_px must be ≥ 0, got -1"),
+                  StartsWith("median_frames must be ≥ 3, got 2")));
+  // Only the chosen method's options are checked; the frame counts only where they are used.
+  o = BackgroundModelOptions{};
+  o.method = "mog2";
+  o.horprasert.detection_rate = 2.0;
+  o.mog2.history = 0;
+  o.mog2.learning_rate = 1.5;
+  o.background = "empty-scene.avi";
+  o.median_frames = 0;
+  o.background_frames = 0;
+  EXPECT_THAT(o.problems(),
+              ::testing::ElementsAre(StartsWith("mog2: history must be ≥ 1, got 0"),
+                                     StartsWith("mog2: learning_rate must be −1 or in [0, 1]"),
+                                     StartsWith("background_frames must be ≥ 1, got 0")));
+  o.method = "vibe";
+  EXPECT_THAT(o.problems(), ::testing::Contains("method must be horprasert or mog2, got 'vibe'"));
+  try {
+    (void)trained_background(o, "footage-never-read.avi");
+    FAIL() << "bad options reached the reader";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), StartsWith("background model: method must be horprasert or mog2"));
+  }
+}
+
+TEST(BackgroundModelOptions, TrainedBackgroundUsesTheOptionsAndTheFootage) {
+  // A folder of noisy frames of the scene with the object in a third of them: the robust fit to
+  // the footage itself must still find the object in a frame with it.
+  cv::RNG rng(3);
+  const Scene s = make_scene(rng);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "duet_trained_background_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (int i = 0; i < 30; ++i) {
+    const cv::Mat frame = i % 3 == 0 ? s.frame : noisy(s.background, rng);
+    ASSERT_TRUE(cv::imwrite((dir / cv::format("f%03d.png", i)).string(), frame));
+  }
+  BackgroundModelOptions o;
+  o.median_frames = 30;
+  o.cleanup = MaskCleanup{0, 0};
+  o.horprasert.detection_rate = 0.99;
+  const auto model = trained_background(o, dir);
+  ASSERT_EQ(model->name(), "horprasert");
+  EXPECT_EQ(model->cleanup.open_radius_px, 0);
+  EXPECT_EQ(dynamic_cast<const HorprasertBackground&>(*model).options().detection_rate, 0.99);
+  const MaskScore score = score_mask(model->silhouette(s.frame), s.object_truth);
+  EXPECT_GT(score.recall, 0.95);
+  EXPECT_GT(score.precision, 0.9);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "duet/io/motion_clip.hpp"
 #include "duet/model/motion_model.hpp"
 #include "duet/pipeline/tracking_session.hpp"
+#include "duet/vision/background.hpp"
 #include "duet/vision/camera.hpp"
 
 namespace duet {
@@ -21,13 +22,9 @@ struct FootageTrackingOptions {
   std::filesystem::path footage;
   /// true: the footage's frames are silhouettes (white on black), used as they are.
   bool silhouettes = false;
-  /// Background subtraction: "horprasert" or "mog2" (make_background_subtractor).
-  std::string method = "horprasert";
-  /// Background-only footage the model is trained on; empty: a temporal median of
-  /// `median_frames` frames spread over the footage itself (it has the person in it).
-  std::filesystem::path background;
-  int median_frames = 50;
-  int background_frames = 200;  ///< frames spread over `background` when one is given
+  /// The background model and what it is trained on (by default a robust fit to frames spread
+  /// over the footage itself); unused for silhouettes.
+  BackgroundModelOptions background_model;
   /// Frame rate of a folder of images (frames/s), and of a video when `fps_overrides_video`
   /// (a video header can be wrong: vtest.avi's says 10 for footage shot at 7).
   double fps = 30.0;
@@ -37,7 +34,8 @@ struct FootageTrackingOptions {
   /// The session; its `fps` is set to the footage's rate and `edges_from_frame` is taken as
   /// false for silhouettes.
   TrackingSessionOptions session;
-  /// Every problem, each starting with its field's name (nested options: "session: …").
+  /// Every problem, each starting with its field's name (nested options: "session: …",
+  /// "background_model: …").
   std::vector<std::string> problems() const;
   /// Throws InvalidArgument listing every problem.
   void validate() const;

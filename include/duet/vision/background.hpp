@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -25,6 +26,8 @@ enum class TrainingFrames { background_only, with_foreground };
 struct MaskCleanup {
   int open_radius_px = 1;
   int close_radius_px = 2;
+  /// Every problem ("open radius must be ≥ 0 px, got −1").
+  std::vector<std::string> problems() const;
 };
 
 /// A background model. Frames are 8-bit BGR images (CV_8UC3), all of the training size.
@@ -71,6 +74,10 @@ struct HorprasertOptions {
   /// With TrainingFrames::with_foreground, training samples whose normalised |α̂| or CD̂ exceed
   /// this are taken for people passing by and left out of the threshold histograms.
   double outlier_limit = 10.0;
+  /// Every problem: the detection rate outside (0.5, 1), alpha low outside [0, 1), a floor or
+  /// the outlier limit ≤ 0.
+  std::vector<std::string> problems() const;
+  void validate() const;  ///< throws InvalidArgument listing every problem
 };
 
 /// Thresholds chosen in training, on the normalised distortions α̂ = (α − 1)/a and CD̂ = CD/b.
@@ -119,6 +126,10 @@ struct Mog2Options {
   bool detect_shadows = true;
   /// Learning rate while classifying: −1 lets OpenCV choose (1/history), 0 freezes the model.
   double learning_rate = -1.0;
+  /// Every problem: history < 1, a variance threshold ≤ 0, a learning rate outside [0, 1] other
+  /// than −1.
+  std::vector<std::string> problems() const;
+  void validate() const;  ///< throws InvalidArgument listing every problem
 };
 
 /// Zivkovic's adaptive Gaussian mixture (cv::createBackgroundSubtractorMOG2): classes are
@@ -145,6 +156,31 @@ cv::Mat temporal_median(const std::vector<cv::Mat>& frames);
 
 /// "horprasert" or "mog2" with default options; InvalidArgument otherwise.
 std::unique_ptr<BackgroundSubtractor> make_background_subtractor(const std::string& method);
+
+/// Which background model, with its options, and what it is trained on: what `duet silhouettes`,
+/// `duet track` and the Python module share, so they share defaults and bounds.
+struct BackgroundModelOptions {
+  std::string method = "horprasert";  ///< "horprasert" or "mog2"
+  HorprasertOptions horprasert;
+  Mog2Options mog2;
+  MaskCleanup cleanup;
+  /// Background-only footage to train on (up to `background_frames` frames spread over it);
+  /// empty: a robust fit to `median_frames` frames spread over the footage itself, people and
+  /// all (a temporal median needs at least 3).
+  std::filesystem::path background;
+  int median_frames = 50;
+  int background_frames = 200;
+  /// Every problem, each starting with its field ("median frames must be ≥ 3, got 1"; the
+  /// chosen method's options as "horprasert: …" or "mog2: …").
+  std::vector<std::string> problems() const;
+  void validate() const;  ///< throws InvalidArgument listing every problem
+};
+
+/// The model the options name, trained on their background footage or else on `footage`
+/// (TrainingFrames::with_foreground). Throws InvalidArgument (bad options) and the readers'
+/// IoError / ParseError.
+std::unique_ptr<BackgroundSubtractor> trained_background(const BackgroundModelOptions& options,
+                                                         const std::filesystem::path& footage);
 
 /// Precision and recall of a 0/255 `mask` against a 0/255 `truth` (non-zero = foreground).
 struct MaskScore {
