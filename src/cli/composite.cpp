@@ -37,6 +37,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The library's defaults, so the command's are the same.
+const CompositorOptions kDefaults;
+
+std::string default_light() {
+  const Eigen::Vector3d& l = kDefaults.shading.light_direction;
+  return fmt::format("{},{},{}", l.x(), l.y(), l.z());
+}
+std::string default_colour() {
+  const cv::Vec3b& bgr = kDefaults.shading.colour;
+  return fmt::format("{},{},{}", bgr[2], bgr[1], bgr[0]);
+}
+
 struct CompositeArgs {
   std::string video;
   std::string camera;
@@ -45,11 +57,11 @@ struct CompositeArgs {
   std::string silhouettes;
   std::string out;
   std::string frames_dir;
-  std::string light = "0.3,1,-0.5";
-  std::string colour = "200,110,60";
-  double shadow_opacity = 0.45;
-  double shadow_softness = 3.0;
-  double ground = 0.0;
+  std::string light = default_light();
+  std::string colour = default_colour();
+  double shadow_opacity = kDefaults.shadow_opacity;
+  double shadow_softness = kDefaults.shadow_softness_px;
+  double ground = kDefaults.ground_height_mm;
   BodySizeFlags body_size;
   std::string person_unit;
   bool force = false;
@@ -57,29 +69,35 @@ struct CompositeArgs {
   MotionReadFlags read;  // for the character; the person's file has its own unit
 };
 
-void validate(const CompositeArgs& a) {
+// The compositor's options the flags give (the light and colour only where they parse: the
+// command checks their text, the library their values).
+CompositorOptions to_options(const CompositeArgs& a) {
+  CompositorOptions options;
+  if (std::array<double, 3> light{}; parse_triple(a.light, light))
+    options.shading.light_direction = Eigen::Vector3d(light[0], light[1], light[2]);
+  if (std::array<double, 3> rgb{}; parse_triple(a.colour, rgb))
+    options.shading.colour = cv::Vec3b(cv::saturate_cast<unsigned char>(rgb[2]),
+                                       cv::saturate_cast<unsigned char>(rgb[1]),
+                                       cv::saturate_cast<unsigned char>(rgb[0]));
+  options.shadow_opacity = a.shadow_opacity;
+  options.shadow_softness_px = a.shadow_softness;
+  options.ground_height_mm = a.ground;
+  return options;
+}
+
+void validate(const CompositeArgs& a, const CompositorOptions& options) {
   std::string problems;
-  std::array<double, 3> light{};
-  if (!parse_triple(a.light, light)) {
+  std::array<double, 3> values{};
+  if (!parse_triple(a.light, values))
     problems += fmt::format("; --light wants x,y,z (towards the light), got '{}'", a.light);
-  } else if (light[0] == 0.0 && light[1] == 0.0 && light[2] == 0.0) {
-    problems += "; --light must not be the zero vector";
-  } else if (a.shadow_opacity > 0.0 && !(light[1] > 0.0)) {
-    problems += fmt::format(
-        "; --light {} comes from below the horizon (y ≤ 0) and casts no ground shadow; give "
-        "y > 0 or --shadow-opacity 0",
-        a.light);
-  }
-  std::array<double, 3> rgb{};
-  if (!parse_triple(a.colour, rgb) ||
-      !std::all_of(rgb.begin(), rgb.end(), [](double c) { return c >= 0.0 && c <= 255.0; }))
+  if (!parse_triple(a.colour, values) ||
+      !std::all_of(values.begin(), values.end(), [](double c) { return c >= 0.0 && c <= 255.0; }))
     problems += fmt::format("; --colour wants R,G,B in 0..255, got '{}'", a.colour);
-  if (!(a.shadow_opacity >= 0.0 && a.shadow_opacity <= 1.0))
-    problems += fmt::format("; --shadow-opacity must be in [0, 1], got {}", a.shadow_opacity);
-  if (!(a.shadow_softness >= 0.0 && a.shadow_softness <= 200.0))
-    problems +=
-        fmt::format("; --shadow-softness must be in [0, 200] px, got {}", a.shadow_softness);
-  if (!std::isfinite(a.ground)) problems += "; --ground must be finite";
+  for (const std::string& p : options.problems())
+    problems += "; " + with_flag_names(p, {{"shadow opacity", "--shadow-opacity"},
+                                           {"shadow softness", "--shadow-softness"},
+                                           {"ground height", "--ground"},
+                                           {"light direction", "--light"}});
   check_body_size_flags(a.body_size, problems);
   if (!a.silhouettes.empty() && a.person.empty())
     problems +=
@@ -134,22 +152,11 @@ fs::path silhouette_source(const std::string& given) {
 }
 
 void run(const CompositeArgs& a) {
-  validate(a);
-  std::array<double, 3> light{};
-  parse_triple(a.light, light);
+  const CompositorOptions options = to_options(a);
+  validate(a, options);
   const Camera camera = fs::path(a.camera).extension() == ".xml" ? import_tsai_camera(a.camera)
                                                                  : read_camera(a.camera);
   duet::validate(camera, fmt::format("camera {}", a.camera));
-  CompositorOptions options;
-  options.shading.light_direction = Eigen::Vector3d(light[0], light[1], light[2]);
-  std::array<double, 3> rgb{};
-  parse_triple(a.colour, rgb);
-  options.shading.colour =
-      cv::Vec3b(cv::saturate_cast<unsigned char>(rgb[2]), cv::saturate_cast<unsigned char>(rgb[1]),
-                cv::saturate_cast<unsigned char>(rgb[0]));
-  options.shadow_opacity = a.shadow_opacity;
-  options.shadow_softness_px = a.shadow_softness;
-  options.ground_height_mm = a.ground;
   const Compositor compositor(camera, options);
 
   FrameSource video(a.video);
@@ -293,7 +300,9 @@ void run(const CompositeArgs& a) {
          {"character_frames", character.frames()},
          {"person_frames", person ? nlohmann::json(person->frames()) : nlohmann::json()},
          {"limited_by", limited_by},
-         {"light", {light[0], light[1], light[2]}},
+         {"light",
+          {options.shading.light_direction.x(), options.shading.light_direction.y(),
+           options.shading.light_direction.z()}},
          {"shadow_opacity", a.shadow_opacity},
          {"shadow_softness_px", a.shadow_softness},
          {"ground_mm", a.ground},
@@ -336,15 +345,22 @@ void setup(CLI::App& root) {
       ->required();
   command->add_option("--frames-dir", a->frames_dir,
                       "also write the composite frames as PNG (frame_NNNNNN.png) into this folder");
-  command->add_option("--light", a->light,
-                      "direction towards the light, world x,y,z (Y up; default 0.3,1,-0.5)");
-  command->add_option("--colour", a->colour,
-                      "the character's colour R,G,B before shading (default 200,110,60)");
+  command->add_option(
+      "--light", a->light,
+      fmt::format("direction towards the light, world x,y,z (Y up; default {})", a->light));
+  command->add_option(
+      "--colour", a->colour,
+      fmt::format("the character's colour R,G,B before shading (default {})", a->colour));
   command->add_option("--shadow-opacity", a->shadow_opacity,
-                      "darkening at the shadow's centre, 0..1 (default 0.45; 0: no shadow)");
-  command->add_option("--shadow-softness", a->shadow_softness,
-                      "blur of the shadow's edge, Gaussian sigma in px (default 3)");
-  command->add_option("--ground", a->ground, "height of the ground plane, mm (default 0)");
+                      fmt::format("darkening at the shadow's centre, 0..1 (default {}; 0: no "
+                                  "shadow)",
+                                  a->shadow_opacity));
+  command->add_option(
+      "--shadow-softness", a->shadow_softness,
+      fmt::format("blur of the shadow's edge, Gaussian sigma in px, ≥ 0 (default {})",
+                  a->shadow_softness));
+  command->add_option("--ground", a->ground,
+                      fmt::format("height of the ground plane, mm (default {})", a->ground));
   add_body_size_flags(command, a->body_size);
   command->add_flag("--force", a->force, "replace an existing output video / frames folder");
   command->add_flag("--json", a->json, "print a JSON summary on standard output");

@@ -127,8 +127,10 @@ void run(const StudyArgs& a) {
   if (a.width < 16 || a.height < 16)
     problems.push_back(
         fmt::format("--width and --height must be ≥ 16, got {}×{}", a.width, a.height));
-  if (!(a.radius > 0.0))
-    problems.push_back(fmt::format("--radius must be > 0 px, got {}", a.radius));
+  PointLightStyle checked_style;
+  checked_style.radius_px = a.radius;
+  for (const std::string& p : checked_style.problems())
+    problems.push_back(with_flag_names(p, {{"radius", "--radius"}}));
   if (a.frames < 0) problems.push_back(fmt::format("--frames must be ≥ 0, got {}", a.frames));
   ResponseFlags standard_flags = a.response, windowed_flags = a.response;
   standard_flags.decoder = "standard";

@@ -38,11 +38,7 @@ std::vector<std::string> LiveLoopOptions::problems() const {
   } catch (const InvalidArgument& e) {
     out.push_back(fmt::format("response: {}", e.what()));
   }
-  try {
-    duet::validate(compositor);
-  } catch (const InvalidArgument& e) {
-    out.push_back(fmt::format("compositor: {}", e.what()));
-  }
+  for (const std::string& p : compositor.problems()) out.push_back("compositor: " + p);
   if (!scene_from_model.rotation.allFinite() || !scene_from_model.translation_mm.allFinite())
     out.emplace_back("scene_from_model must be finite");
   return out;

@@ -36,40 +36,42 @@ void check_image(const cv::Mat& image, const Camera& camera, int type, const cha
 
 }  // namespace
 
-void validate(const CompositorOptions& options, const char* what) {
-  std::string problems;
-  if (!(options.shadow_opacity >= 0.0 && options.shadow_opacity <= 1.0))
-    problems += fmt::format("; shadow opacity must be in [0, 1], got {}", options.shadow_opacity);
-  if (!(options.shadow_softness_px >= 0.0 && std::isfinite(options.shadow_softness_px)))
-    problems += fmt::format("; shadow softness must be a finite ≥ 0 px, got {}",
-                            options.shadow_softness_px);
-  if (options.shadow_circle_points < 4)
-    problems +=
-        fmt::format("; shadow circle points must be ≥ 4, got {}", options.shadow_circle_points);
-  if (!std::isfinite(options.ground_height_mm))
-    problems += fmt::format("; ground height must be finite, got {}", options.ground_height_mm);
-  if (!(options.shading.ambient >= 0.0 && options.shading.ambient <= 1.0))
-    problems += fmt::format("; ambient must be in [0, 1], got {}", options.shading.ambient);
-  const Eigen::Vector3d& light = options.shading.light_direction;
+std::vector<std::string> CompositorOptions::problems() const {
+  std::vector<std::string> out;
+  if (!(shadow_opacity >= 0.0 && shadow_opacity <= 1.0))
+    out.push_back(fmt::format("shadow opacity must be in [0, 1], got {}", shadow_opacity));
+  if (!(shadow_softness_px >= 0.0 && std::isfinite(shadow_softness_px)))
+    out.push_back(
+        fmt::format("shadow softness must be a finite ≥ 0 px, got {}", shadow_softness_px));
+  if (shadow_circle_points < 4)
+    out.push_back(fmt::format("shadow circle points must be ≥ 4, got {}", shadow_circle_points));
+  if (!std::isfinite(ground_height_mm))
+    out.push_back(fmt::format("ground height must be finite, got {}", ground_height_mm));
+  if (!(shading.ambient >= 0.0 && shading.ambient <= 1.0))
+    out.push_back(fmt::format("ambient must be in [0, 1], got {}", shading.ambient));
+  const Eigen::Vector3d& light = shading.light_direction;
+  const std::string light_text = fmt::format("({}, {}, {})", light.x(), light.y(), light.z());
   if (!light.allFinite() || !(light.norm() > 0.0)) {
-    problems += "; the light direction must be a finite non-zero vector";
-  } else if (options.shadow_opacity > 0.0 && !(light.y() > 1e-6 * light.norm())) {
+    out.push_back("light direction must be a finite non-zero vector, got " + light_text);
+  } else if (shadow_opacity > 0.0 && !(light.y() > 1e-6 * light.norm())) {
     // Light from the horizon or below casts no shadow on the ground (it would be infinitely
     // long), so it is refused rather than silently dropped.
-    problems += fmt::format(
-        "; the light ({}, {}, {}) must come from above the ground (y > 0) for a ground shadow "
-        "(or set the shadow opacity to 0)",
-        light.x(), light.y(), light.z());
+    out.push_back(
+        "light direction must come from above the ground (y > 0) for a ground shadow "
+        "(or set the shadow opacity to 0), got " +
+        light_text);
   }
-  if (!problems.empty()) throw InvalidArgument(std::string(what) + ":" + problems.substr(1));
+  return out;
 }
+
+void CompositorOptions::validate() const { throw_problems("compositor", problems()); }
 
 Compositor::Compositor(const Camera& camera, CompositorOptions options) : renderer_(camera) {
   set_options(options);
 }
 
 void Compositor::set_options(const CompositorOptions& options) {
-  validate(options);
+  options.validate();
   options_ = options;
   light_ = options_.shading.light_direction.normalized();
 }

@@ -13,15 +13,17 @@
 
 namespace duet {
 
-void validate(const PointLightStyle& style) {
-  if (!(style.radius_px > 0.0) || !std::isfinite(style.radius_px))
-    throw InvalidArgument(fmt::format(
-        "point-light style: radius must be a positive number of pixels, got {}", style.radius_px));
+std::vector<std::string> PointLightStyle::problems() const {
+  if (!(radius_px > 0.0) || !std::isfinite(radius_px))
+    return {fmt::format("radius must be a positive number of pixels, got {}", radius_px)};
+  return {};
 }
+
+void PointLightStyle::validate() const { throw_problems("point-light style", problems()); }
 
 cv::Mat render_point_light(const Camera& camera, const std::vector<Eigen::Matrix3Xd>& people,
                            const PointLightStyle& style) {
-  validate(style);
+  style.validate();
   validate(camera, "point-light camera");
   cv::Mat image(camera.height, camera.width, CV_8UC3,
                 cv::Scalar(style.background[0], style.background[1], style.background[2]));

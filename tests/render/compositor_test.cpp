@@ -307,8 +307,20 @@ TEST(Compositor, RejectsBadOptionsAndImages) {
     EXPECT_NE(std::string(e.what()).find("opacity"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("softness"), std::string::npos) << e.what();
   }
+  bad.shadow_circle_points = 3;
+  bad.ground_height_mm = std::nan("");
+  bad.shading.ambient = 2.0;
+  bad.shading.light_direction = Eigen::Vector3d(0, 0, 0);
+  const std::vector<std::string> problems = bad.problems();
+  ASSERT_EQ(problems.size(), 6u);
+  const char* fields[] = {"shadow opacity", "shadow softness", "shadow circle points",
+                          "ground height",  "ambient",         "light direction"};
+  for (std::size_t i = 0; i < 6; ++i)
+    EXPECT_EQ(problems[i].rfind(std::string(fields[i]) + " must be", 0), 0u) << problems[i];
   CompositorOptions below;
   below.shading.light_direction = Eigen::Vector3d(0, -1, 1);
+  ASSERT_EQ(below.problems().size(), 1u);
+  EXPECT_EQ(below.problems()[0].rfind("light direction must come from above the ground", 0), 0u);
   EXPECT_THROW(Compositor(camera, below), InvalidArgument);
   below.shadow_opacity = 0.0;  // no shadow: a light from below is fine
   EXPECT_NO_THROW(Compositor(camera, below));

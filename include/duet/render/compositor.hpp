@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "duet/render/body_cones.hpp"
@@ -30,12 +31,12 @@ struct CompositorOptions {
   /// Points on each end circle of a cone when its shadow is outlined (≥ 4). With n points the
   /// footprint's edge lies within r·(1 − cos(π/n)) of the exact one (0.5 % of r for n = 32).
   int shadow_circle_points = 32;
+  /// Every problem: opacity outside [0, 1], negative or non-finite softness, too few circle
+  /// points, a non-finite ground, ambient outside [0, 1], a zero or non-finite light, or a light
+  /// at or below the horizon (light_direction.y ≤ 0) while the shadow is on.
+  std::vector<std::string> problems() const;
+  void validate() const;  ///< throws InvalidArgument listing every problem
 };
-
-/// Throws InvalidArgument listing every problem: opacity outside [0, 1], negative or non-finite
-/// softness, too few circle points, ambient outside [0, 1], a zero or non-finite light, or a
-/// light at or below the horizon (light_direction.y ≤ 0) while the shadow is on.
-void validate(const CompositorOptions& options, const char* what = "compositor");
 
 /// What one composite() call produced; every image is camera.height × camera.width and is
 /// reused (not reallocated) from call to call when the caller keeps the object.

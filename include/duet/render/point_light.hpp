@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
+#include <string>
 #include <vector>
 
 #include "duet/io/motion_clip.hpp"
@@ -20,8 +21,10 @@ struct PointLightStyle {
   cv::Vec3b colour_b{255, 255, 255};  ///< every later person
   cv::Vec3b background{0, 0, 0};
   bool antialias = true;  ///< soft disc edges (sub-pixel centres either way)
+  /// Every problem: a radius ≤ 0 or not finite.
+  std::vector<std::string> problems() const;
+  void validate() const;  ///< throws InvalidArgument listing every problem
 };
-void validate(const PointLightStyle& style);  ///< InvalidArgument for a radius ≤ 0 or not finite
 
 /// Draws one frame: `people[k]` holds person k's points as columns (world, mm). Points that are
 /// NaN or behind the camera are skipped; each disc is centred on camera.project(point), to
