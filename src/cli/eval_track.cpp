@@ -52,16 +52,27 @@ struct EvalTrackArgs {
   VideoEvalFlags video;  // --video --truth: real video (eval_track_video.hpp)
 };
 
+// The options every condition shares (a condition sets its own body and noise).
+SyntheticTrackingOptions synthetic_options(const EvalTrackArgs& a) {
+  SyntheticTrackingOptions o;
+  o.noise_flip_probability = a.noise;
+  o.noise_blur_sigma_px = a.blur;
+  o.noise_seed = a.tracker.seed;
+  o.max_frames = a.frames;
+  o.start_from_truth = a.start == "truth";
+  return o;
+}
+
 void validate(const EvalTrackArgs& a) {
   std::string problems;
   if (a.motions.empty())
     problems += "; give --motion FILE… (synthetic frames) or --video V --truth GT.txt (real video)";
   if (a.model.empty()) problems += "; --model is required";
   check_tracker_flags(a.tracker, problems);
-  if (!(a.noise >= 0.0 && a.noise <= 1.0))
-    problems += fmt::format("; --noise is a flip probability in [0, 1], got {}", a.noise);
-  if (!(a.blur >= 0.0)) problems += fmt::format("; --blur must be ≥ 0 px, got {}", a.blur);
-  if (a.frames < 0) problems += fmt::format("; --frames must be ≥ 0, got {}", a.frames);
+  for (const std::string& p : synthetic_options(a).problems())
+    problems += "; " + with_flag_names(p, {{"noise flip probability", "--noise"},
+                                           {"noise blur sigma", "--blur"},
+                                           {"max frames", "--frames"}});
   if (a.image_width < 4 || a.image_width > 4096 || a.image_width % 4 != 0)
     problems +=
         fmt::format("; --image-width must be a multiple of 4 in 4..4096, got {}", a.image_width);
@@ -158,13 +169,10 @@ void run(const EvalTrackArgs& a) {
   std::vector<TrackingEvaluation> results;  // condition-major
   nlohmann::json per_condition = nlohmann::json::array();
   for (const TrackingCondition& condition : conditions) {
-    SyntheticTrackingOptions synthetic;
+    SyntheticTrackingOptions synthetic = synthetic_options(a);
     synthetic.noise_flip_probability = condition.noise_flip_probability;
     synthetic.noise_blur_sigma_px = a.conditions == "own" ? a.blur : 0.0;
-    synthetic.noise_seed = a.tracker.seed;
-    synthetic.max_frames = a.frames;
     synthetic.body = condition.body();
-    synthetic.start_from_truth = a.start == "truth";
     nlohmann::json per_motion = nlohmann::json::array();
     std::vector<const Eigen::VectorXd*> errors, floors, roots, poses;
     const std::size_t first_result = results.size();

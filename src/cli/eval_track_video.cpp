@@ -31,7 +31,27 @@ namespace fs = std::filesystem;
 
 const VideoEvaluationOptions kDefaults;
 
-void validate(const VideoEvalFlags& f, const VideoEvalShared& s) {
+// The options the flags give (the persons only where their list parses).
+VideoEvaluationOptions to_options(const VideoEvalFlags& f, const VideoEvalShared& s) {
+  VideoEvaluationOptions o;
+  o.tracking.footage = f.video;
+  o.tracking.session.tracker = s.tracker.to_options();
+  if (f.follow) o.tracking.session.follow_margin = *f.follow;
+  if (f.fps) {
+    o.tracking.fps = *f.fps;
+    o.tracking.fps_overrides_video = true;
+  }
+  o.max_frames = s.frames;
+  o.threads = s.tracker.threads;
+  if (!f.persons.empty()) {
+    std::vector<std::string> list_problems;
+    o.persons = parse_integer_list(f.persons, "--persons", 0, list_problems);
+  }
+  return o;
+}
+
+void validate(const VideoEvalFlags& f, const VideoEvalShared& s,
+              const VideoEvaluationOptions& options) {
   std::string problems;
   if (f.video.empty()) problems += "; --video is required with --truth";
   if (f.truth.empty()) problems += "; --truth is required with --video";
@@ -44,11 +64,15 @@ void validate(const VideoEvalFlags& f, const VideoEvalShared& s) {
   for (const std::string& flag : s.synthetic_flags_given)
     problems += fmt::format("; {} is for synthetic frames (--motion), not --video", flag);
   check_tracker_flags(s.tracker, problems);
-  if (s.frames < 0) problems += fmt::format("; --frames must be ≥ 0, got {}", s.frames);
-  if (f.fps && !(*f.fps > 0.0 && std::isfinite(*f.fps)))
-    problems += fmt::format("; --fps must be positive, got {}", *f.fps);
-  if (f.follow && !(*f.follow >= 0.0 && *f.follow <= 10.0))
-    problems += fmt::format("; --follow must be in [0, 10], got {}", *f.follow);
+  // The library checks the values; the tracker's and the footage's are named above.
+  for (const std::string& p : options.problems()) {
+    if (p.starts_with("tracking: session: tracker:") || p.starts_with("tracking: footage ") ||
+        p.starts_with("threads "))
+      continue;
+    problems += "; " + with_flag_names(p, {{"tracking: session: follow_margin", "--follow"},
+                                           {"tracking: fps", "--fps"},
+                                           {"max_frames", "--frames"}});
+  }
   if (!f.persons.empty()) {
     std::vector<std::string> list_problems;
     parse_integer_list(f.persons, "--persons", 0, list_problems);
@@ -243,18 +267,8 @@ void add_video_eval_flags(CLI::App* command, VideoEvalFlags& flags) {
 }
 
 void run_video_eval(const VideoEvalFlags& f, const VideoEvalShared& s) {
-  validate(f, s);
-  VideoEvaluationOptions o;
-  o.tracking.footage = f.video;
-  o.tracking.session.tracker = s.tracker.to_options();
-  if (f.follow) o.tracking.session.follow_margin = *f.follow;
-  if (f.fps) {
-    o.tracking.fps = *f.fps;
-    o.tracking.fps_overrides_video = true;
-  }
-  o.max_frames = s.frames;
-  o.threads = s.tracker.threads;
-  if (!f.persons.empty()) o.persons = parse_integer_list(f.persons, "--persons", 0);
+  const VideoEvaluationOptions o = to_options(f, s);
+  validate(f, s, o);
 
   const Camera camera = fs::path(s.camera).extension() == ".xml" ? import_tsai_camera(s.camera)
                                                                  : read_camera(s.camera);

@@ -7,7 +7,6 @@
 
 #include "common.hpp"
 #include "duet/io/error.hpp"
-#include "duet/io/text_table.hpp"
 
 namespace duet::cli {
 
@@ -89,24 +88,14 @@ std::vector<std::string> annealing_flag_problems(int layers, int particles) {
   AnnealingOptions options;
   options.layers = layers;
   options.particles = particles;
-  try {
-    options.validate();
-  } catch (const InvalidArgument& e) {
-    const std::string named = named_by_tracker_flags(e.what());
-    std::vector<std::string> problems;
-    for (const auto field : text_table::split_fields(named, ';'))
-      problems.emplace_back(text_table::trim(field));
-    return problems;
-  }
-  return {};
+  std::vector<std::string> problems;
+  for (const std::string& p : options.problems()) problems.push_back(named_by_tracker_flags(p));
+  return problems;
 }
 
 void check_tracker_flags(const TrackerFlags& flags, std::string& problems) {
-  try {
-    flags.to_options().validate();
-  } catch (const InvalidArgument& e) {
-    problems += "; " + named_by_tracker_flags(e.what());
-  }
+  for (const std::string& p : flags.to_options().problems())
+    problems += "; " + named_by_tracker_flags(p);
 }
 
 }  // namespace duet::cli

@@ -44,10 +44,7 @@ std::vector<std::string> LiveLoopOptions::problems() const {
   return out;
 }
 
-void LiveLoopOptions::validate() const {
-  const std::vector<std::string> all = problems();
-  if (!all.empty()) throw InvalidArgument(fmt::format("live loop; {}", fmt::join(all, "; ")));
-}
+void LiveLoopOptions::validate() const { throw_problems("live loop", problems()); }
 
 LiveLoop::LiveLoop(const Camera& camera, MotionModel track_model,
                    std::unique_ptr<BackgroundSubtractor> background, const DualHmm& dual,

@@ -19,14 +19,10 @@ double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-// The message of a nested options struct's InvalidArgument, under its field's name.
-template <typename Options>
-void nested_problems(const char* field, const Options& options, std::vector<std::string>& out) {
-  try {
-    options.validate();
-  } catch (const InvalidArgument& e) {
-    out.push_back(fmt::format("{}: {}", field, e.what()));
-  }
+// A nested options struct's problems, under its field's name.
+void nested_problems(const char* field, const std::vector<std::string>& problems,
+                     std::vector<std::string>& out) {
+  for (const std::string& p : problems) out.push_back(fmt::format("{}: {}", field, p));
 }
 
 TrackingSessionOptions validated(TrackingSessionOptions options) {
@@ -38,8 +34,8 @@ TrackingSessionOptions validated(TrackingSessionOptions options) {
 
 std::vector<std::string> TrackingSessionOptions::problems() const {
   std::vector<std::string> out;
-  nested_problems("tracker", tracker, out);
-  if (!start) nested_problems("automatic_start", automatic_start, out);
+  nested_problems("tracker", tracker.problems(), out);
+  if (!start) nested_problems("automatic_start", automatic_start.problems(), out);
   if (start && !(std::isfinite(start->x_mm) && std::isfinite(start->z_mm) &&
                  std::isfinite(start->heading_rad)))
     out.push_back(fmt::format("start must be finite, got x {} mm, z {} mm, heading {} rad",
@@ -51,23 +47,11 @@ std::vector<std::string> TrackingSessionOptions::problems() const {
                               region.height));
   if (follow_margin && !(*follow_margin >= 0.0 && *follow_margin <= 10.0))
     out.push_back(fmt::format("follow_margin must be in [0, 10], got {}", *follow_margin));
-  if (!(observation.edge_blur_sigma_px >= 0.0 && observation.silhouette_blur_sigma_px >= 0.0 &&
-        std::isfinite(observation.edge_blur_sigma_px) &&
-        std::isfinite(observation.silhouette_blur_sigma_px)))
-    out.push_back(fmt::format("observation: blur sigmas must be finite and ≥ 0, got {} and {} px",
-                              observation.edge_blur_sigma_px,
-                              observation.silhouette_blur_sigma_px));
-  if (observation.coverage_samples < 0)
-    out.push_back(fmt::format("observation: coverage samples must be ≥ 0, got {}",
-                              observation.coverage_samples));
+  nested_problems("observation", observation.problems(), out);
   return out;
 }
 
-void TrackingSessionOptions::validate() const {
-  const std::vector<std::string> all = problems();
-  if (!all.empty())
-    throw InvalidArgument(fmt::format("tracking session; {}", fmt::join(all, "; ")));
-}
+void TrackingSessionOptions::validate() const { throw_problems("tracking session", problems()); }
 
 TrackingSession::TrackingSession(const Camera& camera, MotionModel model,
                                  std::unique_ptr<BackgroundSubtractor> background,

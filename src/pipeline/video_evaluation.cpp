@@ -124,11 +124,7 @@ std::vector<std::string> VideoEvaluationOptions::problems() const {
   return out;
 }
 
-void VideoEvaluationOptions::validate() const {
-  const std::vector<std::string> all = problems();
-  if (!all.empty())
-    throw InvalidArgument(fmt::format("video evaluation; {}", fmt::join(all, "; ")));
-}
+void VideoEvaluationOptions::validate() const { throw_problems("video evaluation", problems()); }
 
 double box_iou(const cv::Rect2d& a, const cv::Rect2d& b) {
   if (!(a.width > 0.0 && a.height > 0.0 && b.width > 0.0 && b.height > 0.0)) return 0.0;

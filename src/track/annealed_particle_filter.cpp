@@ -32,23 +32,22 @@ Particle ParticleModel::estimate(const std::vector<Particle>& particles,
   return result;
 }
 
-void AnnealingOptions::validate() const {
-  std::vector<std::string> problems;
+std::vector<std::string> AnnealingOptions::problems() const {
+  std::vector<std::string> out;
   if (layers < 1 || layers > kMaxLayers)
-    problems.push_back(fmt::format("layers must be in 1..{}, got {}", kMaxLayers, layers));
-  if (particles < kMinParticles || particles > kMaxParticles) {
-    problems.push_back(fmt::format("particles must be in {}..{}, got {}", kMinParticles,
-                                   kMaxParticles, particles));
-  }
-  if (!(survival_rate > 0.0 && survival_rate < 1.0)) {
-    problems.push_back(fmt::format("survival rate must be in (0, 1), got {}", survival_rate));
-  }
-  if (!(sigma_decay > 0.0 && sigma_decay <= 1.0)) {
-    problems.push_back(fmt::format("sigma decay must be in (0, 1], got {}", sigma_decay));
-  }
-  if (threads < 0) problems.push_back(fmt::format("threads must be ≥ 0, got {}", threads));
-  throw_problems("annealed particle filter", problems);
+    out.push_back(fmt::format("layers must be in 1..{}, got {}", kMaxLayers, layers));
+  if (particles < kMinParticles || particles > kMaxParticles)
+    out.push_back(fmt::format("particles must be in {}..{}, got {}", kMinParticles, kMaxParticles,
+                              particles));
+  if (!(survival_rate > 0.0 && survival_rate < 1.0))
+    out.push_back(fmt::format("survival rate must be in (0, 1), got {}", survival_rate));
+  if (!(sigma_decay > 0.0 && sigma_decay <= 1.0))
+    out.push_back(fmt::format("sigma decay must be in (0, 1], got {}", sigma_decay));
+  if (threads < 0) out.push_back(fmt::format("threads must be ≥ 0, got {}", threads));
+  return out;
 }
+
+void AnnealingOptions::validate() const { throw_problems("annealed particle filter", problems()); }
 
 namespace {
 

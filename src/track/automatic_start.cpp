@@ -13,16 +13,18 @@
 
 namespace duet {
 
-void AutomaticStartOptions::validate() const {
-  std::string problems;
+std::vector<std::string> AutomaticStartOptions::problems() const {
+  std::vector<std::string> out;
   if (!(window_s >= 0.0) || !std::isfinite(window_s))
-    problems += fmt::format("; window must be finite and ≥ 0 s, got {}", window_s);
+    out.push_back(fmt::format("window must be finite and ≥ 0 s, got {}", window_s));
   if (!(min_speed_mm_s >= 0.0) || !std::isfinite(min_speed_mm_s))
-    problems += fmt::format("; minimum speed must be finite and ≥ 0 mm/s, got {}", min_speed_mm_s);
+    out.push_back(fmt::format("minimum speed must be finite and ≥ 0 mm/s, got {}", min_speed_mm_s));
   if (headings < 1 || headings > 360)
-    problems += fmt::format("; headings must be in 1..360, got {}", headings);
-  if (!problems.empty()) throw InvalidArgument("automatic start" + problems);
+    out.push_back(fmt::format("headings must be in 1..360, got {}", headings));
+  return out;
 }
+
+void AutomaticStartOptions::validate() const { throw_problems("automatic start", problems()); }
 
 std::optional<SilhouetteFoot> silhouette_foot_pixel(const cv::Mat& mask) {
   if (mask.empty()) return std::nullopt;

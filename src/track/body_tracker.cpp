@@ -108,15 +108,8 @@ Eigen::MatrixXd vertex_weight_matrix(const VertexMapping& mapping,
 
 }  // namespace
 
-void BodyTrackerOptions::validate() const {
-  std::vector<std::string> problems;
-  try {
-    annealing.validate();
-  } catch (const InvalidArgument& e) {
-    const std::string text = e.what();
-    const std::string prefix = "annealed particle filter: ";
-    problems.push_back(text.rfind(prefix, 0) == 0 ? text.substr(prefix.size()) : text);
-  }
+std::vector<std::string> BodyTrackerOptions::problems() const {
+  std::vector<std::string> problems = annealing.problems();
   if (edge_samples_per_segment < 0 || interior_samples_per_segment < 0 ||
       edge_samples_per_segment + interior_samples_per_segment == 0) {
     problems.push_back("sample counts must be ≥ 0 and not both 0");
@@ -148,7 +141,20 @@ void BodyTrackerOptions::validate() const {
   if (!(prior_pull >= 0.0 && prior_pull <= 1.0)) {
     problems.push_back(fmt::format("prior pull must be in [0, 1], got {}", prior_pull));
   }
-  throw_problems("body tracker", problems);
+  return problems;
+}
+
+void BodyTrackerOptions::validate() const { throw_problems("body tracker", problems()); }
+
+std::vector<std::string> ObservationOptions::problems() const {
+  std::vector<std::string> out;
+  if (!(edge_blur_sigma_px >= 0.0 && silhouette_blur_sigma_px >= 0.0 &&
+        std::isfinite(edge_blur_sigma_px) && std::isfinite(silhouette_blur_sigma_px)))
+    out.push_back(fmt::format("blur sigmas must be finite and ≥ 0, got {} and {} px",
+                              edge_blur_sigma_px, silhouette_blur_sigma_px));
+  if (coverage_samples < 0)
+    out.push_back(fmt::format("coverage samples must be ≥ 0, got {}", coverage_samples));
+  return out;
 }
 
 TrackingObservation make_observation(const cv::Mat& frame, const cv::Mat& silhouette_mask,

@@ -222,11 +222,47 @@ std::vector<TrackingCondition> standard_tracking_conditions() {
           row("body5-oblique-noise", false, 5, 45.0, 4000.0, 1500.0, 0.02)};
 }
 
+std::vector<std::string> BodyVariation::problems() const {
+  std::vector<std::string> out;
+  if (!(stature_mm >= 0.0) || !std::isfinite(stature_mm))
+    out.push_back(fmt::format("stature must be finite and ≥ 0 mm, got {}", stature_mm));
+  if (!(leg_scale > 0.0) || !std::isfinite(leg_scale))
+    out.push_back(fmt::format("leg scale must be finite and > 0, got {}", leg_scale));
+  if (!(arm_scale > 0.0) || !std::isfinite(arm_scale))
+    out.push_back(fmt::format("arm scale must be finite and > 0, got {}", arm_scale));
+  for (std::size_t s = 0; s < radius_scale.size(); ++s)
+    if (!(radius_scale[s] > 0.0) || !std::isfinite(radius_scale[s]))
+      out.push_back(
+          fmt::format("radius scale {} must be finite and > 0, got {}", s, radius_scale[s]));
+  return out;
+}
+
+std::vector<std::string> SyntheticTrackingOptions::problems() const {
+  std::vector<std::string> out;
+  if (!(noise_flip_probability >= 0.0 && noise_flip_probability <= 1.0))
+    out.push_back(
+        fmt::format("noise flip probability must be in [0, 1], got {}", noise_flip_probability));
+  if (!(noise_blur_sigma_px >= 0.0) || !std::isfinite(noise_blur_sigma_px))
+    out.push_back(
+        fmt::format("noise blur sigma must be finite and ≥ 0 px, got {}", noise_blur_sigma_px));
+  if (max_frames < 0) out.push_back(fmt::format("max frames must be ≥ 0, got {}", max_frames));
+  for (const std::string& p : body.problems()) out.push_back("body: " + p);
+  for (const std::string& p : observation.problems()) out.push_back("observation: " + p);
+  if (!start_from_truth)
+    for (const std::string& p : start.problems()) out.push_back("start: " + p);
+  return out;
+}
+
+void SyntheticTrackingOptions::validate() const {
+  throw_problems("tracking evaluation", problems());
+}
+
 TrackingEvaluation evaluate_tracking(const MotionClip& clip, const Camera& camera,
                                      const MotionModel& model,
                                      const BodyTrackerOptions& tracker_options,
                                      const SyntheticTrackingOptions& options,
                                      const TrackingProgress& progress) {
+  options.validate();
   if (clip.point_names != model.points) {
     throw InvalidArgument(fmt::format(
         "tracking evaluation: the motion's {} points are not the model's {} (same names, same "
@@ -277,7 +313,6 @@ TrackingEvaluation evaluate_tracking(const MotionClip& clip, const Camera& camer
   if (options.start_from_truth) {
     result.start = nearest_state(0);
   } else {
-    options.start.validate();
     const Eigen::Index window = std::min<Eigen::Index>(
         frames, static_cast<Eigen::Index>(std::ceil(options.start.window_s * clip.fps - 1e-9)) + 1);
     for (Eigen::Index f = 0; f < window; ++f) first.push_back(observe(f));

@@ -60,8 +60,9 @@ struct AnnealingOptions {
   double sigma_decay = 0.8;
   int threads = 1;  ///< energy evaluations spread over threads; results do not change
   std::uint64_t seed = 1;
-  /// Throws InvalidArgument listing every problem.
-  void validate() const;
+  /// Every problem ("layers must be in 1..1000, got 0").
+  std::vector<std::string> problems() const;
+  void validate() const;  ///< throws InvalidArgument listing every problem
 };
 
 /// Diagnostics of one frame.

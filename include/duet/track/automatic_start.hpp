@@ -10,6 +10,8 @@
 #include <opencv2/core/types.hpp>
 #include <optional>
 #include <span>
+#include <string>
+#include <vector>
 
 #include "duet/track/body_tracker.hpp"
 #include "duet/vision/camera.hpp"
@@ -66,8 +68,9 @@ struct AutomaticStartOptions {
   /// the head-top height of the model's tallest HMM state mean (its upright stance), kept
   /// inside the tracker's scale bounds, for every candidate. false: the model's size (1).
   bool estimate_scale = true;
-  /// Throws InvalidArgument listing every problem.
-  void validate() const;
+  /// Every problem: a window or minimum speed negative or not finite, headings outside 1..360.
+  std::vector<std::string> problems() const;
+  void validate() const;  ///< throws InvalidArgument listing every problem
 };
 
 /// The start and how it was found.

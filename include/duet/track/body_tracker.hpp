@@ -8,6 +8,7 @@
 #include <memory>
 #include <opencv2/core/mat.hpp>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "duet/body/body_model.hpp"
@@ -41,6 +42,8 @@ struct ObservationOptions {
   /// The rectangle the silhouette was cut to (px; empty: none): a foot at its edge is not
   /// trusted (foot_pixel_is_reliable).
   cv::Rect region;
+  /// Every problem: a blur sigma negative or not finite, negative coverage samples.
+  std::vector<std::string> problems() const;
 };
 
 /// Builds the observation from a colour or grey frame (may be empty: the edges then come from
@@ -135,7 +138,10 @@ struct BodyTrackerOptions {
   double max_scale = 1.4;
   double sigma_coefficients = 0.4;  ///< × √λ_i of each kept PCA component
   BodySize body_size = default_body_size();
-  void validate() const;
+  /// Every problem, the annealing filter's with them ("layers must be …", "edge weight must
+  /// be …").
+  std::vector<std::string> problems() const;
+  void validate() const;  ///< throws InvalidArgument listing every problem
 };
 
 /// One tracked frame.

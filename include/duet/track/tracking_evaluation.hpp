@@ -60,6 +60,9 @@ struct BodyVariation {
   }();
   /// True for the tracker's own body (no change to lengths or radii).
   bool is_identity() const;
+  /// Every problem: a stature negative or not finite (0 keeps the clip's), a scale ≤ 0 or not
+  /// finite.
+  std::vector<std::string> problems() const;
 };
 
 /// A seeded body: stature uniform in [stature_min_mm, stature_max_mm], leg and arm scale each
@@ -113,6 +116,11 @@ struct SyntheticTrackingOptions {
   /// following, not finding) instead of automatic_start on the first rendered frames.
   bool start_from_truth = false;
   AutomaticStartOptions start;
+  /// Every problem, each starting with its field: the flip probability outside [0, 1], a blur
+  /// negative or not finite, max_frames < 0, the body's ("body: …"), the observation's and (when
+  /// used) the start's.
+  std::vector<std::string> problems() const;
+  void validate() const;  ///< throws InvalidArgument listing every problem
 };
 
 /// Per-frame results. Layout: error_mm(f) is frame f's MPJPE over the vertices present in both
