@@ -22,26 +22,23 @@ struct CalibrateArgs {
 
 void run(const CalibrateArgs& args) {
   std::vector<std::string> problems;
+  ChessboardOptions board;
   std::smatch m;
   const std::regex board_pattern(R"((\d+)[xX×](\d+))");
-  int columns = 0, rows = 0;
   if (std::regex_match(args.board, m, board_pattern)) {
-    columns = std::stoi(m[1].str());
-    rows = std::stoi(m[2].str());
+    board.inner_columns = std::stoi(m[1].str());
+    board.inner_rows = std::stoi(m[2].str());
   } else {
     problems.push_back(fmt::format(
         "--board must be COLUMNSxROWS of inner corners, e.g. 9x6 (got '{}')", args.board));
   }
-  if (!(args.square_mm > 0.0))
-    problems.push_back(fmt::format("--square must be > 0 mm (got {})", args.square_mm));
-  if (!problems.empty()) {
-    std::string all;
-    for (const auto& p : problems) all += "; " + p;
-    throw InvalidArgument("calibrate" + all);
-  }
+  board.square_mm = args.square_mm;
+  for (const std::string& p : board.problems())
+    problems.push_back(
+        with_flag_names(p, {{"inner corners", "--board"}, {"square size", "--square"}}));
+  throw_problems("calibrate", problems);
   const std::vector<std::filesystem::path> images(args.images.begin(), args.images.end());
-  const CalibrationResult result =
-      calibrate_from_chessboards(images, columns, rows, args.square_mm);
+  const CalibrationResult result = calibrate_from_chessboards(images, board);
   write_camera(args.out, result.camera);
   for (const auto& rejected : result.rejected_images)
     warn(fmt::format("{}: board not found; image not used", rejected));

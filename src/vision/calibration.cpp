@@ -1,6 +1,7 @@
 // Zhang calibration from chessboard images through OpenCV (thesis §5.3.2).
 #include <fmt/format.h>
 
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -10,24 +11,27 @@
 
 namespace duet {
 
+std::vector<std::string> ChessboardOptions::problems() const {
+  std::vector<std::string> out;
+  if (inner_columns < 2 || inner_rows < 2)
+    out.push_back(
+        fmt::format("inner corners must be at least 2×2, got {}×{}", inner_columns, inner_rows));
+  if (!(square_mm > 0.0) || !std::isfinite(square_mm))
+    out.push_back(fmt::format("square size must be finite and > 0 mm, got {}", square_mm));
+  return out;
+}
+
+void ChessboardOptions::validate() const { throw_problems("chessboard", problems()); }
+
 CalibrationResult calibrate_from_chessboards(const std::vector<std::filesystem::path>& images,
-                                             int inner_columns, int inner_rows, double square_mm) {
-  std::vector<std::string> problems;
-  if (inner_columns < 2 || inner_rows < 2) {
-    problems.push_back(fmt::format("the board needs at least 2×2 inner corners (got {}×{})",
-                                   inner_columns, inner_rows));
-  }
-  if (!(square_mm > 0.0))
-    problems.push_back(fmt::format("square size must be > 0 mm (got {})", square_mm));
-  if (images.size() < 3) {
+                                             const ChessboardOptions& options) {
+  std::vector<std::string> problems = options.problems();
+  if (images.size() < 3)
     problems.push_back(
-        fmt::format("Zhang's method needs at least 3 views (got {} images)", images.size()));
-  }
-  if (!problems.empty()) {
-    std::string all;
-    for (const auto& p : problems) all += (all.empty() ? "" : "; ") + p;
-    throw InvalidArgument("calibrate: " + all);
-  }
+        fmt::format("Zhang's method needs at least 3 views, got {} images", images.size()));
+  throw_problems("calibrate", problems);
+  const int inner_columns = options.inner_columns, inner_rows = options.inner_rows;
+  const double square_mm = options.square_mm;
 
   const cv::Size pattern(inner_columns, inner_rows);
   std::vector<cv::Point3f> board;

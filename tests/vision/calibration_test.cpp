@@ -20,7 +20,8 @@ std::vector<std::filesystem::path> left_images() {
 
 TEST(Calibration, OpenCvSampleBoardsRecoverShippedIntrinsics) {
   DUET_REQUIRE_DATA("calib/opencv_chessboards/left01.jpg");
-  const CalibrationResult r = calibrate_from_chessboards(left_images(), 9, 6, 25.0);
+  const CalibrationResult r =
+      calibrate_from_chessboards(left_images(), ChessboardOptions{9, 6, 25.0});
   EXPECT_EQ(r.used_images.size() + r.rejected_images.size(), 13u);
   EXPECT_GE(r.used_images.size(), 12u);
   EXPECT_LT(r.rms_reprojection_px, 0.5);  // the target for a calibration
@@ -42,7 +43,7 @@ TEST(Calibration, OpenCvSampleBoardsRecoverShippedIntrinsics) {
 
 TEST(Calibration, RejectsBadOptionsAllAtOnce) {
   try {
-    calibrate_from_chessboards({}, 1, 6, -2.0);
+    calibrate_from_chessboards({}, ChessboardOptions{1, 6, -2.0});
     FAIL() << "no error";
   } catch (const InvalidArgument& e) {
     const std::string m = e.what();
@@ -55,9 +56,11 @@ TEST(Calibration, RejectsBadOptionsAllAtOnce) {
 TEST(Calibration, UnreadableImagesAreClearErrors) {
   test::TempDir dir;
   test::write_text(dir / "a.png", "not an image");
-  EXPECT_THROW(calibrate_from_chessboards({dir / "a.png", dir / "a.png", dir / "a.png"}, 9, 6, 25),
+  EXPECT_THROW(calibrate_from_chessboards({dir / "a.png", dir / "a.png", dir / "a.png"},
+                                          ChessboardOptions{}),
                ParseError);
-  EXPECT_THROW(calibrate_from_chessboards({dir / "x.png", dir / "y.png", dir / "z.png"}, 9, 6, 25),
+  EXPECT_THROW(calibrate_from_chessboards({dir / "x.png", dir / "y.png", dir / "z.png"},
+                                          ChessboardOptions{}),
                IoError);
 }
 

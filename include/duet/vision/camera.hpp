@@ -79,7 +79,18 @@ struct CalibrationResult {
   std::vector<std::string> used_images;
   std::vector<std::string> rejected_images;  ///< board not found
 };
+/// The board: its inner corners (a 10 × 7-square board has 9 × 6) and the side of a square.
+struct ChessboardOptions {
+  int inner_columns = 9;
+  int inner_rows = 6;
+  double square_mm = 25.0;
+  /// Every problem: fewer than 2 × 2 inner corners, a square ≤ 0 mm or not finite.
+  std::vector<std::string> problems() const;
+  void validate() const;  ///< throws InvalidArgument listing every problem
+};
+/// Throws InvalidArgument (bad options, fewer than 3 images), IoError (an unreadable image) and
+/// NumericalError (fewer than 3 images show the board).
 CalibrationResult calibrate_from_chessboards(const std::vector<std::filesystem::path>& images,
-                                             int inner_columns, int inner_rows, double square_mm);
+                                             const ChessboardOptions& board);
 
 }  // namespace duet
