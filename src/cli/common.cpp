@@ -12,6 +12,7 @@
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
 #include "duet/io/text_table.hpp"
+#include "duet/render/body_renderer.hpp"
 
 namespace duet::cli {
 
@@ -188,6 +189,11 @@ bool parse_number_list(const std::string& text, std::size_t count, std::vector<d
     if (!text_table::parse_double(fields[i], values[i]) || !std::isfinite(values[i])) return false;
   }
   return true;
+}
+
+std::string default_light_text() {
+  const Eigen::Vector3d& l = ShadingOptions{}.light_direction;
+  return fmt::format("{},{},{}", l.x(), l.y(), l.z());
 }
 
 bool parse_triple(const std::string& text, std::array<double, 3>& values) {

@@ -114,6 +114,8 @@ std::vector<std::string> split_fields(const std::string& text);
 /// Parses exactly `count` comma-separated finite numbers ("x,y,z", "x,y,w,h") into `values`;
 /// false (values unspecified) otherwise.
 bool parse_number_list(const std::string& text, std::size_t count, std::vector<double>& values);
+/// The library's default light direction (ShadingOptions) as the flags spell it, "x,y,z".
+std::string default_light_text();
 /// "x,y,z" (a place, a light direction, a colour) as three finite numbers; false otherwise.
 bool parse_triple(const std::string& text, std::array<double, 3>& values);
 

@@ -40,10 +40,6 @@ namespace fs = std::filesystem;
 // The library's defaults, so the command's are the same.
 const CompositorOptions kDefaults;
 
-std::string default_light() {
-  const Eigen::Vector3d& l = kDefaults.shading.light_direction;
-  return fmt::format("{},{},{}", l.x(), l.y(), l.z());
-}
 std::string default_colour() {
   const cv::Vec3b& bgr = kDefaults.shading.colour;
   return fmt::format("{},{},{}", bgr[2], bgr[1], bgr[0]);
@@ -57,7 +53,7 @@ struct CompositeArgs {
   std::string silhouettes;
   std::string out;
   std::string frames_dir;
-  std::string light = default_light();
+  std::string light = default_light_text();
   std::string colour = default_colour();
   double shadow_opacity = kDefaults.shadow_opacity;
   double shadow_softness = kDefaults.shadow_softness_px;

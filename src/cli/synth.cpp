@@ -10,8 +10,6 @@
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
-#include <random>
 
 #include "command.hpp"
 #include "common.hpp"
@@ -20,7 +18,7 @@
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 #include "duet/io/pose_csv.hpp"
-#include "duet/render/body_renderer.hpp"
+#include "duet/render/synthetic_footage.hpp"
 #include "duet/vision/camera.hpp"
 #include "scene.hpp"
 
@@ -42,19 +40,32 @@ struct SynthArgs {
   long drop_first = 0;
   std::string place;
   BodySizeFlags body_size;
-  std::string light = "0.3,1,-0.5";
+  std::string light = default_light_text();
   bool force = false;
   bool json = false;
   MotionReadFlags read;
 };
 
-void validate(const SynthArgs& args) {
+// The library's options the flags give (the light only where it parses).
+SyntheticFootageOptions to_options(const SynthArgs& args) {
+  SyntheticFootageOptions o;
+  o.noise.flip_probability = args.noise;
+  o.noise.blur_sigma_px = args.blur;
+  o.seed = args.seed;
+  if (std::array<double, 3> light{}; parse_triple(args.light, light))
+    o.shading.light_direction = Eigen::Vector3d(light[0], light[1], light[2]);
+  o.background = args.background;
+  return o;
+}
+
+void validate(const SynthArgs& args, const SyntheticFootageOptions& options) {
   std::string problems;
   std::array<double, 3> triple{};
   if (!(args.fps > 0.0)) problems += fmt::format("; --fps must be positive, got {}", args.fps);
-  if (!(args.noise >= 0.0 && args.noise <= 1.0))
-    problems += fmt::format("; --noise is a flip probability in [0, 1], got {}", args.noise);
-  if (!(args.blur >= 0.0)) problems += fmt::format("; --blur must be ≥ 0 px, got {}", args.blur);
+  for (const std::string& p : options.problems())
+    problems += "; " + with_flag_names(p, {{"noise: flip probability", "--noise"},
+                                           {"noise: blur sigma", "--blur"},
+                                           {"light direction", "--light"}});
   if (args.frames < 0) problems += fmt::format("; --frames must be ≥ 0, got {}", args.frames);
   if (args.drop_first < 0)
     problems += fmt::format("; --drop-first must be ≥ 0, got {}", args.drop_first);
@@ -116,11 +127,9 @@ class VideoSink : public FrameSink {
 };
 
 void run(const SynthArgs& args) {
-  validate(args);
-  std::array<double, 3> light{};
-  parse_triple(args.light, light);
+  SyntheticFootageOptions options = to_options(args);
+  validate(args, options);
   const Camera camera = read_camera(args.camera);
-  const BodyRenderer renderer(camera);
 
   const auto loaded = read_motion_reporting(args.motion, args.read);
   MotionClip clip = loaded.clip;
@@ -143,11 +152,7 @@ void run(const SynthArgs& args) {
   }
   if (args.frames > 0 && args.frames < vertices.frames())
     vertices = slice_frames(vertices, 0, args.frames);
-  const BodySize size = body_size_from(args.body_size);
-
-  cv::VideoCapture background;
-  if (!args.background.empty() && !background.open(args.background))
-    throw IoError(fmt::format("synth: cannot open the background video {}", args.background));
+  options.body_size = body_size_from(args.body_size);
 
   const fs::path out(args.out);
   const bool to_video = is_video_path(out);
@@ -172,52 +177,24 @@ void run(const SynthArgs& args) {
     truth_path = temporary.path / "truth.csv";
   }
 
-  ShadingOptions shading;
-  shading.light_direction = Eigen::Vector3d(light[0], light[1], light[2]);
-  std::mt19937_64 rng(args.seed);
-  std::vector<TruncatedCone> cones;
-  long out_of_view = 0;
-  bool rewound = false, resized = false;
-  const Eigen::Index pelvis = vertices.index_of("pelvis");
   ProgressBar progress("synth", static_cast<long>(vertices.frames()));
-  for (Eigen::Index f = 0; f < vertices.frames(); ++f) {
-    body_cones(body_vertex_matrix(vertices, f), size, cones);
-    cv::Mat frame;
-    if (background.isOpened()) {
-      if (!background.read(frame)) {
-        background.set(cv::CAP_PROP_POS_FRAMES, 0);
-        rewound = true;
-        if (!background.read(frame))
-          throw IoError(fmt::format("synth: cannot read a frame of {}", args.background));
-      }
-      if (frame.cols != camera.width || frame.rows != camera.height) {
-        cv::resize(frame, frame, cv::Size(camera.width, camera.height));
-        resized = true;
-      }
-    }
-    RenderedBody rendered = renderer.shade(cones, shading, frame);
-    if (args.noise > 0.0 || args.blur > 0.0)
-      add_silhouette_noise(rendered.mask, args.noise, args.blur, rng);
-    if (pelvis >= 0) {
-      const Eigen::Vector2d p = camera.project(vertices.point(f, pelvis));
-      if (!(p.x() >= 0 && p.y() >= 0 && p.x() < camera.width && p.y() < camera.height))
-        ++out_of_view;
-    }
-    sink->write(static_cast<long>(f), rendered.mask, rendered.colour);
-    progress.update(static_cast<long>(f + 1));
-  }
+  const SyntheticFootage done = render_synthetic_footage(
+      camera, vertices, options, [&](long f, const cv::Mat& silhouette, const cv::Mat& shaded) {
+        sink->write(f, silhouette, shaded);
+        progress.update(f + 1);
+      });
   progress.finish();
-  if (rewound)
-    warn(fmt::format("the background video {} is shorter than the motion; it was looped",
+  if (done.background_looped)
+    warn(fmt::format("the background {} is shorter than the motion; it was looped",
                      args.background));
-  if (resized)
+  if (done.background_resized)
     warn(fmt::format("background frames were resized to the camera's {}×{}", camera.width,
                      camera.height));
-  if (out_of_view > 0)
+  if (done.pelvis_out_of_view > 0)
     warn(
         fmt::format("the pelvis is outside the image in {} of {} frames; --place x,z,heading puts "
                     "the person where the camera sees them",
-                    out_of_view, vertices.frames()));
+                    done.pelvis_out_of_view, vertices.frames()));
 
   write_pose_csv(truth_path, vertices);
   if (to_video) {
@@ -239,8 +216,8 @@ void run(const SynthArgs& args) {
                              {"noise_flip_probability", args.noise},
                              {"blur_sigma_px", args.blur},
                              {"seed", args.seed},
-                             {"body_height_mm", size.height_mm},
-                             {"frames_out_of_view", out_of_view}};
+                             {"body_height_mm", options.body_size.height_mm},
+                             {"frames_out_of_view", done.pelvis_out_of_view}};
     print_json(report);
   }
 }
@@ -272,8 +249,9 @@ void setup(CLI::App& root) {
                       "x,z,heading: normalise the motion (root at the origin facing +Z at frame "
                       "0), then turn it by heading degrees about Y and move it to (x, 0, z) mm");
   add_body_size_flags(command, args->body_size);
-  command->add_option("--light", args->light,
-                      "direction towards the light, world x,y,z (default 0.3,1,-0.5)");
+  command->add_option(
+      "--light", args->light,
+      fmt::format("direction towards the light, world x,y,z (default {})", args->light));
   command->add_flag("--force", args->force, "replace a non-empty output folder");
   command->add_flag("--json", args->json, "print a JSON summary on standard output");
   add_motion_read_flags(command, args->read);

@@ -13,6 +13,7 @@
 #include "duet/io/clip_ops.hpp"
 #include "duet/io/error.hpp"
 #include "duet/render/body_renderer.hpp"
+#include "duet/render/synthetic_footage.hpp"
 #include "duet/vision/camera_rig.hpp"
 
 namespace duet {
@@ -290,13 +291,11 @@ TrackingEvaluation evaluate_tracking(const MotionClip& clip, const Camera& camer
   std::mt19937_64 noise_rng(options.noise_seed);
   std::vector<TruncatedCone> cones;
   const ShadingOptions shading;
+  const SilhouetteNoise noise{options.noise_flip_probability, options.noise_blur_sigma_px};
   const auto observe = [&](Eigen::Index f) {
-    body_cones(body_vertex_matrix(result.truth_vertices, f), truth_size, cones);
-    RenderedBody rendered = renderer.shade(cones, shading);
-    if (options.noise_flip_probability > 0.0 || options.noise_blur_sigma_px > 0.0) {
-      add_silhouette_noise(rendered.mask, options.noise_flip_probability,
-                           options.noise_blur_sigma_px, noise_rng);
-    }
+    const RenderedBody rendered =
+        render_synthetic_frame(renderer, body_vertex_matrix(result.truth_vertices, f), truth_size,
+                               shading, noise, noise_rng, cv::Mat(), cones);
     return make_observation(options.edges_from_shaded_frame ? rendered.colour : cv::Mat(),
                             rendered.mask, options.observation);
   };
