@@ -62,16 +62,17 @@ if(DUET_BUILD_FUZZERS)
   endif()
 endif()
 
-# Stages, bottom to top (DEVELOPERS.md). A stage links only the stages below it.
+# Stages, bottom to top (DEVELOPERS.md). A stage links only the stages below it, and names
+# exactly the stages its code includes (the ones below those come with them).
 duet_add_stage(core)
 duet_add_stage(io)
 duet_add_stage(body DEPENDS io)
 duet_add_stage(model DEPENDS body io core)
-duet_add_stage(decode DEPENDS model body io core)
-duet_add_stage(vision DEPENDS io core OPENCV)
-duet_add_stage(render DEPENDS vision body io core OPENCV)
-duet_add_stage(track DEPENDS render vision decode model body io core OPENCV)
-duet_add_stage(segment DEPENDS decode model body io core)
+duet_add_stage(decode DEPENDS model io core)
+duet_add_stage(vision DEPENDS io OPENCV)
+duet_add_stage(render DEPENDS vision body io OPENCV)
+duet_add_stage(track DEPENDS render vision model body io core OPENCV)
+duet_add_stage(segment DEPENDS decode model io)
 duet_add_stage(pipeline DEPENDS track render vision decode model body io core OPENCV)
 
 add_library(duet_all INTERFACE)
