@@ -84,15 +84,9 @@ ClipPreparationOptions FirstFrameFlags::to_options(std::optional<double> fps,
   if (drop_first) options.drop_first = *drop_first;
   options.keep_rest_pose = keep_rest_pose;
   options.fps = fps;
-  for (const std::string& problem : options.validate()) {
-    if (problem.rfind("drop_first", 0) == 0) {
-      problems.push_back("--drop-first" + problem.substr(std::string("drop_first").size()));
-    } else if (problem.rfind("fps", 0) == 0) {
-      problems.push_back("--fps" + problem.substr(3));
-    } else {
-      problems.push_back(problem);
-    }
-  }
+  for (const std::string& problem : options.problems())
+    problems.push_back(
+        with_flag_names(problem, {{"drop_first", "--drop-first"}, {"fps", "--fps"}}));
   if (drop_first && keep_rest_pose) {
     problems.push_back("give --drop-first N or --keep-rest-pose, not both");
   }

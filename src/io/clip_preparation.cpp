@@ -72,7 +72,7 @@ ArmTest arm_is_out(const Eigen::Vector3d& shoulder, const Eigen::Vector3d& other
 
 }  // namespace
 
-std::vector<std::string> RestPoseOptions::validate() const {
+std::vector<std::string> RestPoseOptions::problems() const {
   std::vector<std::string> problems;
   if (!(jump_ratio > 1.0))
     problems.push_back(fmt::format("jump_ratio must be > 1, got {}", jump_ratio));
@@ -90,17 +90,22 @@ std::vector<std::string> RestPoseOptions::validate() const {
   return problems;
 }
 
-std::vector<std::string> ClipPreparationOptions::validate() const {
+std::vector<std::string> ClipPreparationOptions::problems() const {
   std::vector<std::string> problems;
   if (drop_first && *drop_first < 0)
     problems.push_back(fmt::format("drop_first must be ≥ 0, got {}", *drop_first));
   if (fps && !(*fps > 0.0 && std::isfinite(*fps)))
     problems.push_back(fmt::format("fps must be > 0, got {}", *fps));
-  for (const auto& p : rest_pose.validate()) problems.push_back("rest_pose." + p);
+  for (const auto& p : rest_pose.problems()) problems.push_back("rest_pose: " + p);
   return problems;
 }
 
+void RestPoseOptions::validate() const { throw_problems("rest pose", problems()); }
+
+void ClipPreparationOptions::validate() const { throw_problems("clip preparation", problems()); }
+
 RestPoseEvidence examine_first_frame(const MotionClip& clip, const RestPoseOptions& options) {
+  options.validate();
   RestPoseEvidence e;
   e.jump_mm = e.typical_step_mm = kNaN;
   e.left_arm_elevation_deg = e.right_arm_elevation_deg = kNaN;
@@ -144,12 +149,6 @@ RestPoseEvidence examine_first_frame(const MotionClip& clip, const RestPoseOptio
 }
 
 namespace {
-
-void throw_if_invalid(const ClipPreparationOptions& options) {
-  const auto problems = options.validate();
-  if (!problems.empty())
-    throw InvalidArgument(fmt::format("clip preparation: {}", fmt::join(problems, "; ")));
-}
 
 // Drops `count` frames (already decided), fills gaps and resamples.
 void finish(PreparedClip& out, const std::string& name, Eigen::Index count,
@@ -195,7 +194,7 @@ PreparedClip prepare_motion_clip(MotionClip clip, const std::string& name,
 std::vector<PreparedClip> prepare_aligned_clips(std::vector<MotionClip> clips,
                                                 const std::vector<std::string>& names,
                                                 const ClipPreparationOptions& options) {
-  throw_if_invalid(options);
+  options.validate();
   if (names.size() != clips.size())
     throw InvalidArgument(
         fmt::format("clip preparation: {} names for {} clips", names.size(), clips.size()));

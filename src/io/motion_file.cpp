@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <regex>
 
@@ -75,7 +76,21 @@ std::string format_from_extension(const std::filesystem::path& path) {
   return "";
 }
 
+std::vector<std::string> ReadOptions::problems() const {
+  std::vector<std::string> p;
+  if (mm_per_unit && !(*mm_per_unit > 0.0 && std::isfinite(*mm_per_unit)))
+    p.push_back(fmt::format("mm_per_unit must be finite and > 0, got {}", *mm_per_unit));
+  const std::string name = lower(format);
+  if (!(name.empty() || name == "bvh" || name == "amc" || name == "c3d" || name == "trc" ||
+        name == "csv" || name == "text"))
+    p.push_back(fmt::format("format must be bvh, amc, c3d, trc, csv or text, got '{}'", format));
+  return p;
+}
+
+void ReadOptions::validate() const { throw_problems("read options", problems()); }
+
 LoadedMotion read_motion(const std::filesystem::path& path, const ReadOptions& options) {
+  options.validate();
   if (!std::filesystem::exists(path)) throw IoError(fmt::format("{}: no such file", path.string()));
   if (std::filesystem::is_directory(path)) {
     throw IoError(fmt::format("{}: is a folder, not a motion file", path.string()));

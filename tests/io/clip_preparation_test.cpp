@@ -224,14 +224,23 @@ TEST(PrepareClip, ValidateListsEveryProblem) {
   options.fps = 0.0;
   options.rest_pose.jump_ratio = 0.5;
   options.rest_pose.max_arm_elevation_deg = 120.0;
-  const std::vector<std::string> problems = options.validate();
+  const std::vector<std::string> problems = options.problems();
   ASSERT_EQ(problems.size(), 4u);
-  EXPECT_THAT(problems[0], HasSubstr("drop_first"));
-  EXPECT_THAT(problems[1], HasSubstr("fps"));
-  EXPECT_THAT(problems[2], HasSubstr("rest_pose.jump_ratio"));
-  EXPECT_THAT(problems[3], HasSubstr("rest_pose.max_arm_elevation_deg"));
-  EXPECT_TRUE(ClipPreparationOptions{}.validate().empty());
+  EXPECT_EQ(problems[0], "drop_first must be ≥ 0, got -1");
+  EXPECT_EQ(problems[1], "fps must be > 0, got 0");
+  EXPECT_EQ(problems[2], "rest_pose: jump_ratio must be > 1, got 0.5");
+  EXPECT_THAT(problems[3], HasSubstr("rest_pose: max_arm_elevation_deg must be in (0, 90]"));
+  EXPECT_TRUE(ClipPreparationOptions{}.problems().empty());
+  try {
+    options.validate();
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()), "clip preparation: " + problems[0] + "; " + problems[1] +
+                                         "; " + problems[2] + "; " + problems[3]);
+  }
   EXPECT_THROW(prepare_motion_clip(walker(10, FirstFrame::Capture), "x", options), InvalidArgument);
+  EXPECT_THROW(examine_first_frame(walker(10, FirstFrame::Capture), options.rest_pose),
+               InvalidArgument);
 }
 
 // Real files: the CMU BVH conversion added a T-pose to every file; the capture after it and

@@ -84,6 +84,28 @@ TEST(MotionFile, ErrorsNameThePath) {
   }
 }
 
+// Bad read options are refused before the file is opened, every problem at once.
+TEST(MotionFile, ReadOptionsListEveryProblem) {
+  EXPECT_TRUE(ReadOptions{}.problems().empty());
+  ReadOptions options;
+  options.format = "BVH";  // names are case-insensitive
+  EXPECT_TRUE(options.problems().empty());
+  options.mm_per_unit = 0.0;
+  options.format = "fbx";
+  const std::vector<std::string> p = options.problems();
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0], "mm_per_unit must be finite and > 0, got 0");
+  EXPECT_EQ(p[1], "format must be bvh, amc, c3d, trc, csv or text, got 'fbx'");
+  test::TempDir dir;
+  write_motion(dir / "clip.csv", small_clip());
+  try {
+    read_motion(dir / "clip.csv", options);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()), "read options: " + p[0] + "; " + p[1]);
+  }
+}
+
 TEST(MotionFile, BvhGivesSkeletalAndJoints) {
   DUET_REQUIRE_DATA("cmu/18_01.bvh");
   const LoadedMotion loaded = read_motion(test::data_dir() / "cmu/18_01.bvh");

@@ -35,8 +35,12 @@ struct RestPoseOptions {
   double max_arm_elevation_deg = 25.0;
   double max_arm_off_line_deg = 35.0;
   double min_arm_to_shoulder_width = 1.2;
-  /// Every problem at once ("jump_ratio must be > 1, got 0.5"), empty when valid.
-  std::vector<std::string> validate() const;
+  /// Every problem ("jump_ratio must be > 1, got 0.5"): jump_ratio > 1, min_jump_mm ≥ 0,
+  /// max_arm_elevation_deg in (0, 90], max_arm_off_line_deg in (0, 180],
+  /// min_arm_to_shoulder_width ≥ 0.
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "rest pose: …" listing every problem.
+  void validate() const;
 };
 
 /// What the rest-pose test measured on frame 0 (NaN where it could not be measured).
@@ -52,7 +56,7 @@ struct RestPoseEvidence {
 };
 
 /// Applies the test above to frame 0 of `clip` (any NaN point is left out of the distances).
-/// A clip of fewer than 3 frames has no rest pose.
+/// A clip of fewer than 3 frames has no rest pose. InvalidArgument for bad options.
 RestPoseEvidence examine_first_frame(const MotionClip& clip, const RestPoseOptions& options = {});
 
 /// How a read clip is prepared. Defaults are what `duet` does.
@@ -67,8 +71,11 @@ struct ClipPreparationOptions {
   bool fill_gaps = true;
   /// Resample to this rate (frames per second); not set: keep the file's rate.
   std::optional<double> fps;
-  /// Every problem at once, empty when valid.
-  std::vector<std::string> validate() const;
+  /// Every problem: drop_first ≥ 0 when set, fps finite and > 0 when set, and those of
+  /// `rest_pose` prefixed "rest_pose: ".
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "clip preparation: …" listing every problem.
+  void validate() const;
 };
 
 /// A prepared clip and what was done to it. `warnings` name the clip; a dropped rest pose's

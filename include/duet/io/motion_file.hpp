@@ -28,8 +28,15 @@ struct ReadOptions {
   std::optional<std::filesystem::path> skeleton;
   /// Column spec for point text files (see point_text.hpp); default: hhi's layout.
   std::optional<std::string> column_spec;
-  /// Force a format ("bvh", "amc", "c3d", "trc", "csv", "text"); default: by extension/content.
+  /// Force a format ("bvh", "amc", "c3d", "trc", "csv", "text"; any case); default: by
+  /// extension/content.
   std::string format;
+
+  /// Every problem ("mm_per_unit must be finite and > 0, got 0"): mm_per_unit finite and > 0
+  /// when set, format empty or one of the names above. read_motion checks them first.
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "read options: …" listing every problem.
+  void validate() const;
 };
 
 /// What a reader produced. `clip` is always set (positions in mm); `skeletal` only for BVH and
@@ -43,7 +50,8 @@ struct LoadedMotion {
   std::vector<std::string> warnings;
 };
 
-/// Reads any supported motion file. Throws ParseError (file, place, what was expected).
+/// Reads any supported motion file. Throws ParseError (file, place, what was expected),
+/// InvalidArgument for bad options (ReadOptions::validate).
 LoadedMotion read_motion(const std::filesystem::path& path, const ReadOptions& options = {});
 
 /// Format name for a path from its extension: bvh, amc, c3d, trc, csv, text; "" if unknown.
