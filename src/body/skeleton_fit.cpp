@@ -287,6 +287,32 @@ Eigen::VectorXd rigid_start(const Skeleton& skeleton, double mm_per_unit,
 
 }  // namespace
 
+std::vector<std::string> SkeletonFitOptions::problems() const {
+  std::vector<std::string> p;
+  for (const auto& [name, weight] : point_weights)
+    if (!(weight >= 0.0) || !std::isfinite(weight))
+      p.push_back(fmt::format("weight of point '{}' must be ≥ 0, got {}", name, weight));
+  if (!(rotation_smoothness_mm_per_degree > 0.0) ||
+      !std::isfinite(rotation_smoothness_mm_per_degree))
+    p.push_back(fmt::format("rotation smoothness must be positive, got {}",
+                            rotation_smoothness_mm_per_degree));
+  if (!(translation_smoothness > 0.0) || !std::isfinite(translation_smoothness))
+    p.push_back(
+        fmt::format("translation smoothness must be positive, got {}", translation_smoothness));
+  if (max_evaluations < 1)
+    p.push_back(fmt::format("max_evaluations must be ≥ 1, got {}", max_evaluations));
+  if (!(tolerance > 0.0)) p.push_back(fmt::format("tolerance must be positive, got {}", tolerance));
+  if (refinement_passes < 0)
+    p.push_back(fmt::format("refinement_passes must be ≥ 0, got {}", refinement_passes));
+  if (!(refine_above_rms_mm >= 0.0))
+    p.push_back(fmt::format("refine_above_rms_mm must be ≥ 0, got {}", refine_above_rms_mm));
+  if (initial_channels.size() != 0 && !initial_channels.allFinite())
+    p.emplace_back("initial channels must be finite");
+  return p;
+}
+
+void SkeletonFitOptions::validate() const { throw_problems("skeleton fit options", problems()); }
+
 SkeletalMotion fit_skeleton(const Skeleton& skeleton, double mm_per_unit, const MotionClip& targets,
                             const SkeletonFitOptions& options, SkeletonFitReport* report,
                             const std::string& targets_name) {
@@ -295,29 +321,11 @@ SkeletalMotion fit_skeleton(const Skeleton& skeleton, double mm_per_unit, const 
   if (skeleton.joints.empty()) problems.push_back("the skeleton has no joints");
   if (!(mm_per_unit > 0.0) || !std::isfinite(mm_per_unit))
     problems.push_back(fmt::format("mm_per_unit must be positive, got {}", mm_per_unit));
-  if (!(options.rotation_smoothness_mm_per_degree > 0.0) ||
-      !std::isfinite(options.rotation_smoothness_mm_per_degree))
-    problems.push_back(fmt::format("rotation smoothness must be positive, got {}",
-                                   options.rotation_smoothness_mm_per_degree));
-  if (!(options.translation_smoothness > 0.0) || !std::isfinite(options.translation_smoothness))
-    problems.push_back(fmt::format("translation smoothness must be positive, got {}",
-                                   options.translation_smoothness));
-  if (options.max_evaluations < 1)
-    problems.push_back(fmt::format("max_evaluations must be ≥ 1, got {}", options.max_evaluations));
-  if (!(options.tolerance > 0.0))
-    problems.push_back(fmt::format("tolerance must be positive, got {}", options.tolerance));
-  if (options.refinement_passes < 0)
-    problems.push_back(
-        fmt::format("refinement_passes must be ≥ 0, got {}", options.refinement_passes));
-  if (!(options.refine_above_rms_mm >= 0.0))
-    problems.push_back(
-        fmt::format("refine_above_rms_mm must be ≥ 0, got {}", options.refine_above_rms_mm));
+  for (std::string& problem : options.problems()) problems.push_back(std::move(problem));
   const int channels = skeleton.channel_count();
   if (options.initial_channels.size() != 0 && options.initial_channels.size() != channels)
     problems.push_back(fmt::format("initial channels: {} values for a skeleton of {} channels",
                                    options.initial_channels.size(), channels));
-  if (options.initial_channels.size() != 0 && !options.initial_channels.allFinite())
-    problems.push_back("initial channels are not all finite");
   for (std::size_t j = 0; j < skeleton.joints.size(); ++j) {
     if (skeleton.joints[j].parent >= static_cast<int>(j) ||
         (j > 0 && skeleton.joints[j].parent < 0)) {
@@ -344,8 +352,6 @@ SkeletalMotion fit_skeleton(const Skeleton& skeleton, double mm_per_unit, const 
     if (const auto it = options.point_weights.find(name); it != options.point_weights.end()) {
       weight = it->second;
     }
-    if (!(weight >= 0.0) || !std::isfinite(weight))
-      problems.push_back(fmt::format("weight of point '{}' must be ≥ 0, got {}", name, weight));
     target_joints.push_back(joint);
     target_points.push_back(p);
     weights.push_back(weight);

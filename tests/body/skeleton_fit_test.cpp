@@ -154,6 +154,29 @@ TEST(SkeletonFit, BadOptionsAreListedTogether) {
   }
 }
 
+// The problems the options alone show, without a skeleton or targets.
+TEST(SkeletonFit, OptionsListTheirOwnProblems) {
+  EXPECT_TRUE(SkeletonFitOptions{}.problems().empty());
+  SkeletonFitOptions options;
+  options.point_weights["Elbow"] = std::numeric_limits<double>::quiet_NaN();
+  options.translation_smoothness = 0.0;
+  options.refinement_passes = -1;
+  options.initial_channels = Eigen::VectorXd::Constant(2, std::numeric_limits<double>::infinity());
+  const std::vector<std::string> p = options.problems();
+  ASSERT_EQ(p.size(), 4u);
+  EXPECT_EQ(p[0], "weight of point 'Elbow' must be ≥ 0, got nan");
+  EXPECT_EQ(p[1], "translation smoothness must be positive, got 0");
+  EXPECT_EQ(p[2], "refinement_passes must be ≥ 0, got -1");
+  EXPECT_EQ(p[3], "initial channels must be finite");
+  try {
+    options.validate();
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("skeleton fit options: weight of point 'Elbow'", 0), 0u)
+        << e.what();
+  }
+}
+
 struct CmuCase {
   const char* file;
   bool drop_hands;  // leave out fingers, thumbs and their end sites, as a smaller model would

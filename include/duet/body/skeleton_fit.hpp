@@ -44,6 +44,15 @@ struct SkeletonFitOptions {
   /// toward the previous frame by the factor s²/(J² + s²); channels no target sees stay put.
   int refinement_passes = 2;
   double refine_above_rms_mm = 0.01;
+
+  /// Every problem that the options alone show ("weight of point 'Elbow' must be ≥ 0, got -1"):
+  /// point weights finite and ≥ 0, both smoothness factors finite and positive,
+  /// max_evaluations ≥ 1, tolerance > 0, refinement_passes ≥ 0, refine_above_rms_mm ≥ 0,
+  /// initial channels finite. What depends on the skeleton and the targets (names, the channel
+  /// count) fit_skeleton checks.
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "skeleton fit options: …" listing every problem.
+  void validate() const;
 };
 
 /// What the fit achieved, measured by running forward_kinematics on the result.
