@@ -42,9 +42,12 @@ void run(const SplitArgs& a) {
   split.min_distance = a.min_distance;
   if (a.threshold >= 0.0) split.threshold = a.threshold;
   try {
-    validate(split);
+    split.validate();
   } catch (const InvalidArgument& e) {
-    problems.emplace_back(e.what());
+    problems.push_back(
+        with_flag_names(e.what(), {{"structuring element length", "--element"},
+                                   {"minimum distance between splits", "--min-distance"},
+                                   {"peak threshold", "--threshold"}}));
   }
   throw_if_problems(problems);
 

@@ -376,48 +376,35 @@ nlohmann::json evaluation_json(const DualHmm& model, const std::vector<PairEvalu
           {"online_path_equals_offline", all_paths_equal}};
 }
 
-void validate(const ResponseChoiceOptions& o) {
-  std::vector<std::string> problems;
-  try {
-    validate(o.base);
-  } catch (const InvalidArgument& e) {
-    problems.emplace_back(e.what());
-  }
-  if (o.frames.empty()) problems.emplace_back("response choice: no frames to try");
-  if (o.heading_frames < 1)
-    problems.push_back(
-        fmt::format("response choice: heading_frames must be ≥ 1, got {}", o.heading_frames));
-  if (o.states.empty()) problems.emplace_back("response choice: no state counts to try");
-  for (const int n : o.states)
-    if (n < 1) problems.push_back(fmt::format("response choice: states must be ≥ 1, got {}", n));
-  if (o.dims < 1)
-    problems.push_back(fmt::format("response choice: dims must be ≥ 1, got {}", o.dims));
-  if (o.neighbour_counts.empty()) problems.emplace_back("response choice: no neighbour counts");
-  for (const int k : o.neighbour_counts)
-    if (k < 1)
-      problems.push_back(fmt::format("response choice: neighbour counts must be ≥ 1, got {}", k));
-  if (o.lag_seconds.empty()) problems.emplace_back("response choice: no lags to try");
-  for (const double l : o.lag_seconds)
+std::vector<std::string> ResponseChoiceOptions::problems() const {
+  std::vector<std::string> p = base.problems();
+  if (frames.empty()) p.emplace_back("frames must not be empty");
+  if (heading_frames < 1)
+    p.push_back(fmt::format("heading_frames must be ≥ 1, got {}", heading_frames));
+  if (states.empty()) p.emplace_back("states must not be empty");
+  for (const int n : states)
+    if (n < 1) p.push_back(fmt::format("states must be ≥ 1, got {}", n));
+  if (dims < 1) p.push_back(fmt::format("dims must be ≥ 1, got {}", dims));
+  if (neighbour_counts.empty()) p.emplace_back("neighbour counts must not be empty");
+  for (const int k : neighbour_counts)
+    if (k < 1) p.push_back(fmt::format("neighbour counts must be ≥ 1, got {}", k));
+  if (lag_seconds.empty()) p.emplace_back("lags must not be empty");
+  for (const double l : lag_seconds)
     if (!(std::isfinite(l) && l >= 0.0))
-      problems.push_back(fmt::format("response choice: lags must be finite and ≥ 0, got {}", l));
-  if (!o.try_trellis && o.synthesis && *o.synthesis != SynthesisKind::Neighbours)
-    problems.emplace_back("response choice: the trellis is needed for synthesis " +
-                          to_string(*o.synthesis));
-  if (o.energy && !(*o.energy > 0.0 && *o.energy <= 1.0))
-    problems.push_back(fmt::format("response choice: energy must be in (0, 1], got {}", *o.energy));
-  if (o.blocks < 2)
-    problems.push_back(fmt::format("response choice: blocks must be ≥ 2, got {}", o.blocks));
-  if (o.capped_latency < 0)
-    problems.push_back(
-        fmt::format("response choice: capped_latency must be ≥ 0, got {}", o.capped_latency));
-  if (o.threads < 0)
-    problems.push_back(fmt::format("response choice: threads must be ≥ 0, got {}", o.threads));
-  if (!problems.empty()) {
-    std::string message;
-    for (const auto& p : problems) message += (message.empty() ? "" : "; ") + p;
-    throw InvalidArgument(message);
-  }
+      p.push_back(fmt::format("lags must be finite and ≥ 0, got {}", l));
+  if (!try_trellis && synthesis && *synthesis != SynthesisKind::Neighbours)
+    p.push_back(fmt::format("synthesis must be neighbours without the trellis, got {}",
+                            to_string(*synthesis)));
+  if (energy && !(*energy > 0.0 && *energy <= 1.0))
+    p.push_back(fmt::format("energy must be in (0, 1], got {}", *energy));
+  if (blocks < 2) p.push_back(fmt::format("blocks must be ≥ 2, got {}", blocks));
+  if (capped_latency < 0)
+    p.push_back(fmt::format("capped_latency must be ≥ 0, got {}", capped_latency));
+  if (threads < 0) p.push_back(fmt::format("threads must be ≥ 0, got {}", threads));
+  return p;
 }
+
+void ResponseChoiceOptions::validate() const { throw_problems("response choice", problems()); }
 
 ResponseChoiceOptions to_choice_options(const ResponseChoiceRequest& r) {
   ResponseChoiceOptions o;
@@ -437,7 +424,7 @@ ResponseChoiceOptions to_choice_options(const ResponseChoiceRequest& r) {
   if (r.neighbours) o.neighbour_counts = {*r.neighbours};
   if (r.lag_seconds) o.lag_seconds = {*r.lag_seconds};
   o.threads = r.threads;
-  validate(o);
+  o.validate();
   return o;
 }
 
@@ -508,7 +495,7 @@ ResponseChoice choose_response_model(
     const std::vector<NamedPair>& pairs, const std::vector<int>& groups,
     const ResponseChoiceOptions& options,
     const std::function<void(std::size_t, std::size_t)>& progress) {
-  validate(options);
+  options.validate();
   if (pairs.empty()) throw InvalidArgument("response choice: no training pairs");
   if (groups.size() != pairs.size())
     throw InvalidArgument(fmt::format("response choice: {} groups for {} training pairs",

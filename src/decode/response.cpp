@@ -10,30 +10,30 @@
 
 namespace duet {
 
-void validate(const ResponseOptions& options) {
-  std::vector<std::string> problems;
-  for (auto check : {+[](const ResponseOptions& o) { validate(o.decoder); },
-                     +[](const ResponseOptions& o) { validate(o.trellis); },
-                     +[](const ResponseOptions& o) { validate(o.smoothing); }}) {
-    try {
-      check(options);
-    } catch (const InvalidArgument& e) {
-      problems.emplace_back(e.what());
-    }
-  }
-  const NeighbourOptions& n = options.neighbours;
-  if (n.k < 1) problems.push_back(fmt::format("neighbours: k must be ≥ 1, got {}", n.k));
-  if (n.lag_frames < 0)
-    problems.push_back(fmt::format("neighbours: lag_frames must be ≥ 0, got {}", n.lag_frames));
-  if (!(std::isfinite(n.lag_weight) && n.lag_weight > 0.0))
-    problems.push_back(
-        fmt::format("neighbours: lag_weight must be finite and > 0, got {}", n.lag_weight));
-  if (!problems.empty()) {
-    std::string message;
-    for (const auto& p : problems) message += (message.empty() ? "" : "; ") + p;
-    throw InvalidArgument(message);
-  }
+std::vector<std::string> NeighbourOptions::problems() const {
+  std::vector<std::string> p;
+  if (k < 1) p.push_back(fmt::format("k must be ≥ 1, got {}", k));
+  if (lag_frames < 0) p.push_back(fmt::format("lag_frames must be ≥ 0, got {}", lag_frames));
+  if (!(std::isfinite(lag_weight) && lag_weight > 0.0))
+    p.push_back(fmt::format("lag_weight must be finite and > 0, got {}", lag_weight));
+  return p;
 }
+
+void NeighbourOptions::validate() const { throw_problems("neighbours", problems()); }
+
+std::vector<std::string> ResponseOptions::problems() const {
+  std::vector<std::string> p;
+  const auto add = [&p](const char* part, const std::vector<std::string>& problems) {
+    for (const std::string& problem : problems) p.push_back(fmt::format("{}: {}", part, problem));
+  };
+  add("decoder", decoder.problems());
+  add("trellis", trellis.problems());
+  add("smoothing", smoothing.problems());
+  add("neighbours", neighbours.problems());
+  return p;
+}
+
+void ResponseOptions::validate() const { throw_problems("invalid response options", problems()); }
 
 SynthesisKind parse_synthesis_kind(const std::string& name) {
   if (name == "neighbours") return SynthesisKind::Neighbours;
@@ -116,7 +116,7 @@ ResponseOptions response_options_from_json(const nlohmann::json& j, const std::s
     o.decoder.window_start = parse_window_start(start);
     o.synthesis = parse_synthesis_kind(synthesis);
     o.trellis.rule = parse_trellis_rule(rule);
-    validate(o);
+    o.validate();
   } catch (const InvalidArgument& e) {
     throw ParseError(source, {}, fmt::format("valid response settings ({})", e.what()));
   }
@@ -183,7 +183,7 @@ ResponseOptions with_overrides(ResponseOptions o, const ResponseOverrides& v) {
   if (v.trellis_weight) o.trellis.smoothness_weight = *v.trellis_weight;
   if (v.smoothing_weights) o.smoothing.weights = *v.smoothing_weights;
   if (v.causal_smoothing) o.smoothing.causal = true;
-  validate(o);
+  o.validate();
   return o;
 }
 
@@ -250,7 +250,7 @@ Eigen::VectorXd mean_of_rows(const Eigen::MatrixXd& m, const std::vector<Eigen::
 
 ResponseStream::ResponseStream(const DualHmm& model, const ResponseOptions& options)
     : model_(&model),
-      options_((validate(options), options)),
+      options_((options.validate(), options)),
       decoder_(make_decoder(options.decoder, model.log_initial(), model.log_transition())),
       trellis_(model, options.trellis),
       smoother_(options.smoothing) {

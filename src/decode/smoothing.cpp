@@ -9,37 +9,35 @@
 
 namespace duet {
 
-void validate(const SmoothingOptions& options) {
-  std::vector<std::string> problems;
-  const auto& w = options.weights;
-  if (w.empty()) problems.emplace_back("smoothing weights are empty");
+std::vector<std::string> SmoothingOptions::problems() const {
+  std::vector<std::string> p;
+  const auto& w = weights;
+  if (w.empty()) p.emplace_back("weights must not be empty");
   if (!w.empty() && w.size() % 2 == 0)
-    problems.push_back(fmt::format(
-        "smoothing needs an odd number of weights (the middle one is the current frame), got {}",
-        w.size()));
+    p.push_back(fmt::format(
+        "weights must be an odd number (the middle one is the current frame), got {}", w.size()));
   for (std::size_t i = 0; i < w.size(); ++i)
-    if (!(w[i] >= 0.0)) problems.push_back(fmt::format("smoothing weight {} is {} (< 0)", i, w[i]));
+    if (!(w[i] >= 0.0)) p.push_back(fmt::format("weight {} must be ≥ 0, got {}", i, w[i]));
   if (!w.empty() && w.size() % 2 == 1) {
     const std::size_t half = w.size() / 2;
     const double used =
-        options.causal ? std::accumulate(w.begin(), w.begin() + static_cast<long>(half) + 1, 0.0)
-                       : std::accumulate(w.begin(), w.end(), 0.0);
-    if (!(used > 0.0)) problems.emplace_back("smoothing weights sum to zero");
+        causal ? std::accumulate(w.begin(), w.begin() + static_cast<long>(half) + 1, 0.0)
+               : std::accumulate(w.begin(), w.end(), 0.0);
+    if (!(used > 0.0))
+      p.push_back(fmt::format("weights{} must have a positive sum, got {}",
+                              causal ? " used (the middle one and those before it)" : "", used));
   }
-  if (!problems.empty()) {
-    std::string message = "invalid smoothing options:";
-    for (const auto& p : problems) message += " " + p + ";";
-    message.pop_back();
-    throw InvalidArgument(message);
-  }
+  return p;
 }
+
+void SmoothingOptions::validate() const { throw_problems("invalid smoothing options", problems()); }
 
 int smoothing_lookahead(const SmoothingOptions& options) {
   return options.causal ? 0 : static_cast<int>(options.weights.size() / 2);
 }
 
 MovingAverage::MovingAverage(SmoothingOptions options) {
-  validate(options);
+  options.validate();
   weights_ = std::move(options.weights);
   half_ = static_cast<int>(weights_.size() / 2);
   if (options.causal)

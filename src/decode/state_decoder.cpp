@@ -42,21 +42,17 @@ std::string to_string(DecoderKind kind) {
   return "?";
 }
 
-void validate(const DecoderOptions& options) {
-  std::vector<std::string> problems;
-  if (options.window < 2)
-    problems.push_back(
-        fmt::format("window T must be at least 2 (the kept state is the window's second), got {}",
-                    options.window));
-  if (options.latency_cap && *options.latency_cap < 0)
-    problems.push_back(fmt::format("latency cap must be ≥ 0 frames, got {}", *options.latency_cap));
-  if (!problems.empty()) {
-    std::string message = "invalid decoder options:";
-    for (const auto& p : problems) message += " " + p + ";";
-    message.pop_back();
-    throw InvalidArgument(message);
-  }
+std::vector<std::string> DecoderOptions::problems() const {
+  std::vector<std::string> p;
+  if (window < 2)
+    p.push_back(fmt::format(
+        "window T must be at least 2 (the kept state is the window's second), got {}", window));
+  if (latency_cap && *latency_cap < 0)
+    p.push_back(fmt::format("latency cap must be ≥ 0 frames, got {}", *latency_cap));
+  return p;
 }
+
+void DecoderOptions::validate() const { throw_problems("invalid decoder options", problems()); }
 
 namespace {
 
@@ -323,7 +319,7 @@ class OnlineDecoder final : public DecoderBase {
 std::unique_ptr<StateDecoder> make_decoder(
     const DecoderOptions& options, const Eigen::Ref<const Eigen::VectorXd>& log_initial,
     const Eigen::Ref<const Eigen::MatrixXd>& log_transition) {
-  validate(options);
+  options.validate();
   const Eigen::Index n = log_initial.size();
   if (n == 0) throw DimensionError("decoder: number of states", 1, 0);
   if (log_transition.rows() != n || log_transition.cols() != n)

@@ -14,11 +14,14 @@ TrellisRule parse_trellis_rule(const std::string& name) {
 
 std::string to_string(TrellisRule rule) { return rule == TrellisRule::Thesis ? "thesis" : "dp"; }
 
-void validate(const TrellisOptions& options) {
-  if (!(options.smoothness_weight >= 0.0))
-    throw InvalidArgument(
-        fmt::format("trellis smoothness weight must be ≥ 0, got {}", options.smoothness_weight));
+std::vector<std::string> TrellisOptions::problems() const {
+  std::vector<std::string> p;
+  if (!(smoothness_weight >= 0.0))
+    p.push_back(fmt::format("smoothness weight must be ≥ 0, got {}", smoothness_weight));
+  return p;
 }
+
+void TrellisOptions::validate() const { throw_problems("trellis", problems()); }
 
 namespace {
 Eigen::MatrixXd rows_of(const Eigen::MatrixXd& m, const std::vector<Eigen::Index>& rows) {
@@ -31,7 +34,7 @@ Eigen::MatrixXd rows_of(const Eigen::MatrixXd& m, const std::vector<Eigen::Index
 
 CausalTrellis::CausalTrellis(const DualHmm& model, TrellisOptions options)
     : model_(&model), options_(options) {
-  validate(options_);
+  options_.validate();
   const auto& p = model.parts();
   columns_.resize(static_cast<std::size_t>(model.states()));
   for (Eigen::Index s = 0; s < model.states(); ++s) {

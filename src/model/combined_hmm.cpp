@@ -30,31 +30,6 @@ std::vector<FrameRange> parts_between(const std::vector<Eigen::Index>& splits,
   return parts;
 }
 
-void validate(const CombinedHmmOptions& options) {
-  std::vector<std::string> problems;
-  for (std::size_t k = 0; k < options.states_per_part.size(); ++k) {
-    if (options.states_per_part[k] < 1) {
-      problems.push_back(
-          fmt::format("part {} must have ≥ 1 state, got {}", k + 1, options.states_per_part[k]));
-    }
-  }
-  if (options.states_per_part.empty()) {
-    if (options.bic_min_states < 1 || options.bic_max_states < options.bic_min_states) {
-      problems.push_back(fmt::format("BIC range must satisfy 1 ≤ min ≤ max, got [{}, {}]",
-                                     options.bic_min_states, options.bic_max_states));
-    }
-  }
-  if (!(options.epsilon > 0.0 && options.epsilon < 1.0)) {
-    problems.push_back(fmt::format(
-        "epsilon (the starting off-block transition) must be in (0, 1), got {}", options.epsilon));
-  }
-  if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
-  validate(options.joint);
-  GaussianHmmOptions part = options.part;
-  part.states = 1;  // the count is per part; the rest must be valid
-  validate(part);
-}
-
 double hmm_bic(const GaussianHmm& hmm, double log_likelihood, Eigen::Index frames) {
   const double n = static_cast<double>(hmm.states());
   const double d = static_cast<double>(hmm.dims());
@@ -130,10 +105,33 @@ GaussianHmm train_part(const std::vector<Eigen::MatrixXd>& sequences, int states
 
 }  // namespace
 
+std::vector<std::string> CombinedHmmOptions::problems() const {
+  std::vector<std::string> p;
+  for (std::size_t k = 0; k < states_per_part.size(); ++k) {
+    if (states_per_part[k] < 1)
+      p.push_back(fmt::format("part {} must have ≥ 1 state, got {}", k + 1, states_per_part[k]));
+  }
+  if (states_per_part.empty() && (bic_min_states < 1 || bic_max_states < bic_min_states)) {
+    p.push_back(fmt::format("BIC range must satisfy 1 ≤ min ≤ max, got [{}, {}]", bic_min_states,
+                            bic_max_states));
+  }
+  if (!(epsilon > 0.0 && epsilon < 1.0)) {
+    p.push_back(fmt::format("epsilon (the starting off-block transition) must be in (0, 1), got {}",
+                            epsilon));
+  }
+  GaussianHmmOptions each_part = part;
+  each_part.states = 1;  // the count is per part; the rest must be valid
+  for (const std::string& problem : each_part.problems()) p.push_back("part: " + problem);
+  for (const std::string& problem : joint.problems()) p.push_back("joint: " + problem);
+  return p;
+}
+
+void CombinedHmmOptions::validate() const { throw_problems("combined HMM", problems()); }
+
 CombinedHmm CombinedHmm::train(const std::vector<Eigen::MatrixXd>& sequences,
                                const std::vector<Eigen::Index>& splits,
                                const CombinedHmmOptions& options, CombinedHmmReport* report) {
-  validate(options);
+  options.validate();
   if (sequences.empty()) throw InvalidArgument("combined HMM training needs at least one sequence");
   const std::size_t part_count = splits.size() + 1;
   if (!options.states_per_part.empty() && options.states_per_part.size() != part_count) {
@@ -223,7 +221,7 @@ MotionModel train_combined_motion_model(const std::vector<MotionClip>& clips,
                                         const MotionModelOptions& base,
                                         const CombinedHmmOptions& options,
                                         CombinedHmmReport* report) {
-  validate(options);
+  options.validate();
   // One eigenspace on every clip's frames pooled, so all the parts' Gaussians live in it.
   FittedEigenspace fitted = fit_eigenspace(clips, base.frame, base.eigenspace);
   MotionModel model;

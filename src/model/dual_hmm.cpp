@@ -104,12 +104,16 @@ std::vector<TrainingPair> with_turned_copies(const std::vector<TrainingPair>& pa
   return out;
 }
 
-void validate(const DualHmmOptions& options) {
-  validate(options.hmm);
-  if (options.body_frame.heading_frames < 1)
-    throw InvalidArgument(fmt::format("dual HMM: body frame heading_frames must be ≥ 1, got {}",
-                                      options.body_frame.heading_frames));
+std::vector<std::string> DualHmmOptions::problems() const {
+  std::vector<std::string> p = hmm.problems();
+  for (std::string& problem : eigenspace.problems()) p.push_back(std::move(problem));
+  if (body_frame.heading_frames < 1)
+    p.push_back(
+        fmt::format("body frame heading_frames must be ≥ 1, got {}", body_frame.heading_frames));
+  return p;
 }
+
+void DualHmmOptions::validate() const { throw_problems("dual HMM", problems()); }
 
 namespace {
 
@@ -256,7 +260,7 @@ Eigen::VectorXd DualHmm::a_in_model_frame(const MotionClip& a, Eigen::Index fram
 
 DualHmm DualHmm::train(const std::vector<TrainingPair>& pairs, const DualHmmOptions& options,
                        DualHmmReport* report) {
-  validate(options);
+  options.validate();
   if (pairs.empty()) throw InvalidArgument("dual HMM: no training pairs");
   DualHmmParts p;
   p.point_names_a = pairs.front().a.point_names;

@@ -72,16 +72,19 @@ Eigenspace::Eigenspace(Eigen::VectorXd mean, Eigen::MatrixXd basis, Eigen::Vecto
   }
 }
 
+std::vector<std::string> EigenspaceOptions::problems() const {
+  std::vector<std::string> p;
+  if (!(energy > 0.0 && energy <= 1.0))
+    p.push_back(fmt::format("energy share must be in (0, 1], got {}", energy));
+  if (dims && *dims < 1) p.push_back(fmt::format("dims must be at least 1, got {}", *dims));
+  return p;
+}
+
+void EigenspaceOptions::validate() const { throw_problems("eigenspace options", problems()); }
+
 Eigenspace Eigenspace::fit(const Eigen::Ref<const Eigen::MatrixXd>& frames,
                            const EigenspaceOptions& options) {
-  std::vector<std::string> problems;
-  if (!(options.energy > 0.0 && options.energy <= 1.0)) {
-    problems.push_back(fmt::format("energy share must be in (0, 1], got {}", options.energy));
-  }
-  if (options.dims && *options.dims < 1) {
-    problems.push_back(fmt::format("dims must be at least 1, got {}", *options.dims));
-  }
-  if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
+  options.validate();
 
   const Eigen::Index n = frames.rows();
   const Eigen::Index d = frames.cols();

@@ -67,9 +67,32 @@ void GaussianEmission::log_likelihoods(const Eigen::Ref<const Eigen::MatrixXd>& 
   }
 }
 
+std::vector<std::string> EmissionRefitOptions::problems() const {
+  std::vector<std::string> p;
+  if (!(floor.eigenvalue_floor >= 0.0))
+    p.push_back(
+        fmt::format("covariance eigenvalue_floor must be ≥ 0, got {}", floor.eigenvalue_floor));
+  if (!(floor.relative_floor >= 0.0))
+    p.push_back(fmt::format("covariance relative_floor must be ≥ 0, got {}", floor.relative_floor));
+  if (floor.eigenvalue_floor <= 0.0 && floor.relative_floor <= 0.0)
+    p.push_back(
+        fmt::format("covariance floor must not be zero (covariances could become singular), got "
+                    "eigenvalue_floor {} and relative_floor {}",
+                    floor.eigenvalue_floor, floor.relative_floor));
+  if (!(min_state_occupancy >= 0.0))
+    p.push_back(fmt::format("min_state_occupancy must be ≥ 0, got {}", min_state_occupancy));
+  if (threads < 0) p.push_back(fmt::format("threads must be ≥ 0, got {}", threads));
+  return p;
+}
+
+void EmissionRefitOptions::validate() const {
+  throw_problems("invalid emission refit options", problems());
+}
+
 std::vector<Eigen::Index> GaussianEmission::refit(const Eigen::Ref<const Eigen::MatrixXd>& frames,
                                                   const Eigen::Ref<const Eigen::MatrixXd>& gamma,
                                                   const EmissionRefitOptions& options) {
+  options.validate();
   const Eigen::Index n = states();
   if (gamma.cols() != n) throw DimensionError("posterior columns (states)", n, gamma.cols());
   if (gamma.rows() != frames.rows()) {

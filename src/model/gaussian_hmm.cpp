@@ -20,33 +20,6 @@ namespace {
 // frames back in the next E-step instead of staying unreachable.
 constexpr double kReseedInflow = 1e-3;
 
-std::vector<std::string> problems_of(const BaumWelchOptions& o) {
-  std::vector<std::string> p;
-  if (o.max_iterations < 0)
-    p.push_back(fmt::format("max_iterations must be ≥ 0, got {}", o.max_iterations));
-  if (!(o.tolerance >= 0.0)) p.push_back(fmt::format("tolerance must be ≥ 0, got {}", o.tolerance));
-  if (o.threads < 0) p.push_back(fmt::format("threads must be ≥ 0, got {}", o.threads));
-  if (!(o.transition_floor >= 0.0 && o.transition_floor < 1.0)) {
-    p.push_back(fmt::format("transition_floor must be in [0, 1), got {}", o.transition_floor));
-  }
-  if (!(o.refit.floor.eigenvalue_floor >= 0.0)) {
-    p.push_back(fmt::format("covariance eigenvalue_floor must be ≥ 0, got {}",
-                            o.refit.floor.eigenvalue_floor));
-  }
-  if (!(o.refit.floor.relative_floor >= 0.0)) {
-    p.push_back(
-        fmt::format("covariance relative_floor must be ≥ 0, got {}", o.refit.floor.relative_floor));
-  }
-  if (o.refit.floor.eigenvalue_floor <= 0.0 && o.refit.floor.relative_floor <= 0.0) {
-    p.push_back("covariance floor is zero: covariances could become singular");
-  }
-  if (!(o.refit.min_state_occupancy >= 0.0)) {
-    p.push_back(
-        fmt::format("min_state_occupancy must be ≥ 0, got {}", o.refit.min_state_occupancy));
-  }
-  return p;
-}
-
 // All frames of all sequences stacked in order; checks widths and finiteness.
 struct StackedFrames {
   Eigen::MatrixXd frames;
@@ -126,26 +99,44 @@ Eigen::MatrixXd neighbourhood(const Eigen::MatrixXd& frames, Eigen::Index centre
 
 }  // namespace
 
-void validate(const BaumWelchOptions& options) {
-  throw_problems("invalid Baum-Welch options", problems_of(options));
+std::vector<std::string> BaumWelchOptions::problems() const {
+  std::vector<std::string> p;
+  if (max_iterations < 0)
+    p.push_back(fmt::format("max_iterations must be ≥ 0, got {}", max_iterations));
+  if (!(tolerance >= 0.0)) p.push_back(fmt::format("tolerance must be ≥ 0, got {}", tolerance));
+  if (threads < 0) p.push_back(fmt::format("threads must be ≥ 0, got {}", threads));
+  if (!(transition_floor >= 0.0 && transition_floor < 1.0))
+    p.push_back(fmt::format("transition_floor must be in [0, 1), got {}", transition_floor));
+  // The refit runs on `threads` (baum_welch sets it), so its own count is not checked.
+  EmissionRefitOptions used = refit;
+  used.threads = 0;
+  for (std::string& problem : used.problems()) p.push_back(std::move(problem));
+  return p;
 }
 
-void validate(const GaussianHmmOptions& options) {
+void BaumWelchOptions::validate() const {
+  throw_problems("invalid Baum-Welch options", problems());
+}
+
+std::vector<std::string> GaussianHmmOptions::problems() const {
   std::vector<std::string> p;
-  if (options.states < 1) p.push_back(fmt::format("states must be ≥ 1, got {}", options.states));
-  if (options.initialisation_iterations < 1) {
-    p.push_back(fmt::format("initialisation_iterations must be ≥ 1, got {}",
-                            options.initialisation_iterations));
+  if (states < 1) p.push_back(fmt::format("states must be ≥ 1, got {}", states));
+  if (initialisation_iterations < 1) {
+    p.push_back(
+        fmt::format("initialisation_iterations must be ≥ 1, got {}", initialisation_iterations));
   }
-  const std::vector<std::string> more = problems_of(options.baum_welch);
-  p.insert(p.end(), more.begin(), more.end());
-  throw_problems("invalid HMM training options", p);
+  for (std::string& problem : baum_welch.problems()) p.push_back(std::move(problem));
+  return p;
+}
+
+void GaussianHmmOptions::validate() const {
+  throw_problems("invalid HMM training options", problems());
 }
 
 BaumWelchReport baum_welch(const std::vector<Eigen::MatrixXd>& sequences, Eigen::VectorXd& initial,
                            Eigen::MatrixXd& transition, Emission& emission,
                            const BaumWelchOptions& options) {
-  validate(options);
+  options.validate();
   const Eigen::Index n = emission.states();
   check_stochastic(initial, transition, n);
   const StackedFrames stacked = stack_sequences(sequences, emission.dims());
@@ -282,7 +273,7 @@ GaussianHmm::GaussianHmm(Eigen::VectorXd initial, Eigen::MatrixXd transition,
 
 GaussianHmm GaussianHmm::train(const std::vector<Eigen::MatrixXd>& sequences,
                                const GaussianHmmOptions& options, BaumWelchReport* report) {
-  validate(options);
+  options.validate();
   if (sequences.empty()) throw InvalidArgument("HMM training needs at least one sequence");
   const StackedFrames stacked = stack_sequences(sequences, sequences.front().cols());
   const Eigen::Index n = options.states;

@@ -164,26 +164,19 @@ GaussianMixture initial_mixture(const Eigen::Ref<const Eigen::MatrixXd>& frames,
 
 }  // namespace
 
-void validate(const MixtureOptions& options) {
-  std::vector<std::string> problems;
-  if (options.components < 1) {
-    problems.push_back(fmt::format("components must be at least 1, got {}", options.components));
-  }
-  if (options.max_iterations < 1) {
-    problems.push_back(
-        fmt::format("max_iterations must be at least 1, got {}", options.max_iterations));
-  }
-  if (!(options.tolerance >= 0.0)) {
-    problems.push_back(fmt::format("tolerance must be ≥ 0, got {}", options.tolerance));
-  }
-  if (!(options.floor.eigenvalue_floor >= 0.0) || !(options.floor.relative_floor >= 0.0)) {
-    problems.push_back(fmt::format("covariance floors must be ≥ 0, got {} and {}",
-                                   options.floor.eigenvalue_floor, options.floor.relative_floor));
-  }
-  if (!problems.empty()) {
-    throw InvalidArgument(fmt::format("mixture options: {}", fmt::join(problems, "; ")));
-  }
+std::vector<std::string> MixtureOptions::problems() const {
+  std::vector<std::string> p;
+  if (components < 1) p.push_back(fmt::format("components must be at least 1, got {}", components));
+  if (max_iterations < 1)
+    p.push_back(fmt::format("max_iterations must be at least 1, got {}", max_iterations));
+  if (!(tolerance >= 0.0)) p.push_back(fmt::format("tolerance must be ≥ 0, got {}", tolerance));
+  if (!(floor.eigenvalue_floor >= 0.0) || !(floor.relative_floor >= 0.0))
+    p.push_back(fmt::format("covariance floors must be ≥ 0, got {} and {}", floor.eigenvalue_floor,
+                            floor.relative_floor));
+  return p;
 }
+
+void MixtureOptions::validate() const { throw_problems("mixture options", problems()); }
 
 double GaussianMixture::log_likelihood(const Eigen::Ref<const Eigen::MatrixXd>& frames) const {
   return frame_log_likelihoods(frames).sum();
@@ -234,7 +227,7 @@ double em_step(const Eigen::Ref<const Eigen::MatrixXd>& frames, GaussianMixture&
 
 MixtureFit fit_gaussian_mixture(const Eigen::Ref<const Eigen::MatrixXd>& frames,
                                 const MixtureOptions& options) {
-  validate(options);
+  options.validate();
   check_frames(frames, options.components, "Gaussian mixture");
   MixtureFit fit;
   fit.mixture = initial_mixture(frames, options, fit.events);

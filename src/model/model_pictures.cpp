@@ -70,15 +70,25 @@ std::vector<StateTransition> transitions_above(const Eigen::Ref<const Eigen::Mat
   return out;
 }
 
+std::vector<std::string> ModelPictureOptions::problems() const {
+  std::vector<std::string> p;
+  if (!(sigma > 0.0 && std::isfinite(sigma)))
+    p.push_back(fmt::format("sigma must be finite and > 0, got {}", sigma));
+  if (!(transition_threshold >= 0.0 && transition_threshold < 1.0))
+    p.push_back(
+        fmt::format("transition threshold must be in [0, 1), got {}", transition_threshold));
+  if (outline_points < 3)
+    p.push_back(fmt::format("outline points must be ≥ 3, got {}", outline_points));
+  if (max_points < 1) p.push_back(fmt::format("max points must be ≥ 1, got {}", max_points));
+  return p;
+}
+
+void ModelPictureOptions::validate() const { throw_problems("model pictures", problems()); }
+
 ModelPictures model_pictures(const Eigenspace& space, const GaussianHmm& hmm,
                              std::span<const Eigen::MatrixXd> reduced_sequences,
                              const ModelPictureOptions& options) {
-  if (options.max_points < 1 || options.outline_points < 3 || !(options.sigma > 0.0) ||
-      !(options.transition_threshold >= 0.0 && options.transition_threshold < 1.0))
-    throw InvalidArgument(fmt::format(
-        "model pictures: sigma must be > 0 (got {}), the transition threshold in [0, 1) (got {}), "
-        "outline points ≥ 3 (got {}) and max points ≥ 1 (got {})",
-        options.sigma, options.transition_threshold, options.outline_points, options.max_points));
+  options.validate();
   if (space.dims() != hmm.dims())
     throw DimensionError("the HMM's dimension (the eigenspace's kept dimensions)", space.dims(),
                          hmm.dims());

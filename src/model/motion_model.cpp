@@ -98,8 +98,17 @@ FittedEigenspace fit_eigenspace(const std::vector<MotionClip>& clips, Coordinate
   return fitted;
 }
 
+std::vector<std::string> MotionModelOptions::problems() const {
+  std::vector<std::string> p = eigenspace.problems();
+  for (std::string& problem : hmm.problems()) p.push_back(std::move(problem));
+  return p;
+}
+
+void MotionModelOptions::validate() const { throw_problems("motion model options", problems()); }
+
 MotionModel train_motion_model(const std::vector<MotionClip>& clips,
                                const MotionModelOptions& options, BaumWelchReport* report) {
+  options.validate();
   FittedEigenspace fitted = fit_eigenspace(clips, options.frame, options.eigenspace);
   MotionModel model;
   model.points = std::move(fitted.points);

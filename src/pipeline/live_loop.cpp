@@ -34,7 +34,7 @@ std::vector<std::string> LiveLoopOptions::problems() const {
   std::vector<std::string> out;
   for (const std::string& p : tracking.problems()) out.push_back("tracking: " + p);
   try {
-    duet::validate(response);
+    response.validate();
   } catch (const InvalidArgument& e) {
     out.push_back(fmt::format("response: {}", e.what()));
   }

@@ -53,26 +53,23 @@ ErrorCurves error_difference_curves(const DualHmm& model, const MotionClip& a, c
   return curves;
 }
 
-void validate(const SplitOptions& options) {
-  std::vector<std::string> problems;
-  if (options.element < 1) {
-    problems.push_back(
-        fmt::format("structuring element length must be ≥ 1 frame, got {}", options.element));
-  }
-  if (options.min_distance < 1) {
-    problems.push_back(fmt::format("minimum distance between splits must be ≥ 1 frame, got {}",
-                                   options.min_distance));
-  }
-  if (options.threshold && !(std::isfinite(*options.threshold) && *options.threshold >= 0.0)) {
-    problems.push_back(
-        fmt::format("peak threshold must be finite and ≥ 0, got {}", *options.threshold));
-  }
-  if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
+std::vector<std::string> SplitOptions::problems() const {
+  std::vector<std::string> p;
+  if (element < 1)
+    p.push_back(fmt::format("structuring element length must be ≥ 1 frame, got {}", element));
+  if (min_distance < 1)
+    p.push_back(
+        fmt::format("minimum distance between splits must be ≥ 1 frame, got {}", min_distance));
+  if (threshold && !(std::isfinite(*threshold) && *threshold >= 0.0))
+    p.push_back(fmt::format("peak threshold must be finite and ≥ 0, got {}", *threshold));
+  return p;
 }
+
+void SplitOptions::validate() const { throw_problems("split options", problems()); }
 
 SplitResult find_split_points(const Eigen::Ref<const Eigen::VectorXd>& curve,
                               const SplitOptions& options) {
-  validate(options);
+  options.validate();
   SplitResult result;
   result.top_hat = top_hat(curve, options.element);
   const Eigen::VectorXd& h = result.top_hat;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -283,6 +284,34 @@ TEST(ResponseOverrides, ChangeOnlyWhatIsGiven) {
   }
 }
 
+// Each part's problems carry the part's name; the neighbours' own are in the usual form.
+TEST(ResponseOptions, ProblemsNameTheirPart) {
+  EXPECT_TRUE(ResponseOptions{}.problems().empty());
+  NeighbourOptions n;
+  n.k = 0;
+  n.lag_frames = -1;
+  n.lag_weight = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(n.problems(),
+            (std::vector<std::string>{"k must be ≥ 1, got 0", "lag_frames must be ≥ 0, got -1",
+                                      "lag_weight must be finite and > 0, got inf"}));
+  EXPECT_THROW(n.validate(), InvalidArgument);
+  ResponseOptions o;
+  o.neighbours.k = 0;
+  o.trellis.smoothness_weight = -1.0;
+  o.decoder.latency_cap = -2;
+  EXPECT_EQ(o.problems(),
+            (std::vector<std::string>{"decoder: latency cap must be ≥ 0 frames, got -2",
+                                      "trellis: smoothness weight must be ≥ 0, got -1",
+                                      "neighbours: k must be ≥ 1, got 0"}));
+  try {
+    o.validate();
+    FAIL() << "no throw";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("invalid response options: decoder: latency cap", 0), 0u)
+        << e.what();
+  }
+}
+
 TEST(ResponseChoice, OverridesAreParsedFromTheirSpellingWithEveryBadNameListed) {
   ResponseOverrideText text;
   text.decoder = "windowed";
@@ -323,12 +352,13 @@ TEST(ResponseChoice, BadOptionsAreListedTogether) {
   o.neighbour_counts = {};
   o.blocks = 1;
   try {
-    validate(o);
+    o.validate();
     FAIL() << "no throw";
   } catch (const InvalidArgument& e) {
     const std::string m = e.what();
+    EXPECT_EQ(m.rfind("response choice: ", 0), 0u) << m;
     EXPECT_NE(m.find("states must be ≥ 1"), std::string::npos) << m;
-    EXPECT_NE(m.find("no neighbour counts"), std::string::npos) << m;
+    EXPECT_NE(m.find("neighbour counts must not be empty"), std::string::npos) << m;
     EXPECT_NE(m.find("blocks must be ≥ 2"), std::string::npos) << m;
   }
   EXPECT_THROW(choose_response_model({}, {}, small_grid()), InvalidArgument);

@@ -57,14 +57,19 @@ TEST(Smoothing, ConstantStaysConstantAndStreamingEqualsBatch) {
 }
 
 TEST(Smoothing, BadWeightsListEveryProblem) {
+  const SmoothingOptions bad{{1.0, -2.0}, false};
+  const std::vector<std::string> p = bad.problems();
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_NE(p[0].find("odd number"), std::string::npos) << p[0];
+  EXPECT_EQ(p[1], "weight 1 must be ≥ 0, got -2");
   try {
-    validate(SmoothingOptions{{1.0, -2.0}, false});
+    bad.validate();
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("odd number"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("weight 1 is -2"), std::string::npos);
+    EXPECT_EQ(std::string(e.what()), "invalid smoothing options: " + p[0] + "; " + p[1]);
   }
-  EXPECT_THROW(validate(SmoothingOptions{{}, false}), InvalidArgument);
+  EXPECT_THROW((SmoothingOptions{{}, false}.validate()), InvalidArgument);
+  EXPECT_THROW(MovingAverage(SmoothingOptions{{0.0, 0.0, 1.0}, true}), InvalidArgument);
 }
 
 }  // namespace

@@ -180,5 +180,27 @@ TEST(CombinedHmm, BadParametersGiveClearMessages) {
   EXPECT_THROW(parts_between({50, 50}, 100), InvalidArgument);
 }
 
+// The part's and the joint Baum–Welch's problems are told apart by their prefix; the part's
+// state count is replaced per part, so it is not one.
+TEST(CombinedHmm, OptionsNameThePartAndTheJointTraining) {
+  CombinedHmmOptions options = toy_options();
+  EXPECT_TRUE(options.problems().empty());
+  options.part.states = 0;
+  options.part.baum_welch.max_iterations = -1;
+  options.joint.tolerance = -1.0;
+  options.epsilon = 1.0;
+  const std::vector<std::string> p = options.problems();
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p[0].rfind("epsilon", 0), 0u) << p[0];
+  EXPECT_EQ(p[1], "part: max_iterations must be ≥ 0, got -1");
+  EXPECT_EQ(p[2], "joint: tolerance must be ≥ 0, got -1");
+  try {
+    options.validate();
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()), "combined HMM: " + p[0] + "; " + p[1] + "; " + p[2]);
+  }
+}
+
 }  // namespace
 }  // namespace duet

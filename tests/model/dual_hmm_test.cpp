@@ -203,5 +203,25 @@ TEST(TurnedCopies, TrainingKeepsTheRecordedFramesApartAndTheBaselinesOnThem) {
   EXPECT_THROW(DualHmm::from_json(broken, "m.duet"), ParseError);
 }
 
+// The HMM's, the eigenspace's and the body frame's problems in one list, under "dual HMM".
+TEST(DualHmm, OptionsListEveryProblem) {
+  EXPECT_TRUE(DualHmmOptions{}.problems().empty());
+  DualHmmOptions options;
+  options.hmm.baum_welch.max_iterations = -1;
+  options.eigenspace.dims = 0;
+  options.body_frame.heading_frames = 0;
+  const std::vector<std::string> p = options.problems();
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p[0], "max_iterations must be ≥ 0, got -1");
+  EXPECT_EQ(p[1], "dims must be at least 1, got 0");
+  EXPECT_EQ(p[2], "body frame heading_frames must be ≥ 1, got 0");
+  try {
+    DualHmm::train({}, options);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()), "dual HMM: " + p[0] + "; " + p[1] + "; " + p[2]);
+  }
+}
+
 }  // namespace
 }  // namespace duet

@@ -188,5 +188,23 @@ TEST(Eigenspace, ConstantDimensionIsKeptLast) {
   EXPECT_NEAR(space.basis()(3, 0), 0.0, 1e-12);
 }
 
+// Both options wrong: both named, and fit refuses them before looking at the frames.
+TEST(Eigenspace, OptionsListEveryProblem) {
+  EXPECT_TRUE(EigenspaceOptions{}.problems().empty());
+  EigenspaceOptions options;
+  options.energy = 0.0;
+  options.dims = 0;
+  const std::vector<std::string> p = options.problems();
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0], "energy share must be in (0, 1], got 0");
+  EXPECT_EQ(p[1], "dims must be at least 1, got 0");
+  try {
+    Eigenspace::fit(Eigen::MatrixXd::Zero(1, 2), options);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()), "eigenspace options: " + p[0] + "; " + p[1]);
+  }
+}
+
 }  // namespace
 }  // namespace duet

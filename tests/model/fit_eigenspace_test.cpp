@@ -99,7 +99,8 @@ TEST(FitEigenspace, RefusesNoClipsOtherPointsAndOtherRates) {
   MotionClip renamed = one_point_clip({4.0, 6.0});
   renamed.point_names = {"q"};
   try {
-    fit_eigenspace({one_point_clip({0.0, 2.0}), renamed}, CoordinateFrame::Room, EigenspaceOptions{});
+    fit_eigenspace({one_point_clip({0.0, 2.0}), renamed}, CoordinateFrame::Room,
+                   EigenspaceOptions{});
     FAIL() << "other points were accepted";
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("clip 1 has other points"), std::string::npos) << e.what();
@@ -107,7 +108,8 @@ TEST(FitEigenspace, RefusesNoClipsOtherPointsAndOtherRates) {
   MotionClip faster = one_point_clip({4.0, 6.0});
   faster.fps = 120.0;
   try {
-    fit_eigenspace({one_point_clip({0.0, 2.0}), faster}, CoordinateFrame::Room, EigenspaceOptions{});
+    fit_eigenspace({one_point_clip({0.0, 2.0}), faster}, CoordinateFrame::Room,
+                   EigenspaceOptions{});
     FAIL() << "another rate was accepted";
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("120 fps"), std::string::npos) << e.what();
@@ -115,6 +117,25 @@ TEST(FitEigenspace, RefusesNoClipsOtherPointsAndOtherRates) {
   // One frame in all has no principal direction (Eigenspace::fit's own error).
   EXPECT_THROW(fit_eigenspace({one_point_clip({1.0})}, CoordinateFrame::Room, EigenspaceOptions{}),
                NumericalError);
+}
+
+// A motion model's options hold the eigenspace's and the HMM's problems, named as there, and
+// train_motion_model refuses them before it looks at the clips.
+TEST(FitEigenspace, MotionModelOptionsListTheirPartsProblems) {
+  EXPECT_TRUE(MotionModelOptions{}.problems().empty());
+  MotionModelOptions options;
+  options.eigenspace.energy = 2.0;
+  options.hmm.states = 0;
+  const std::vector<std::string> p = options.problems();
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0], "energy share must be in (0, 1], got 2");
+  EXPECT_EQ(p[1], "states must be ≥ 1, got 0");
+  try {
+    train_motion_model({}, options);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()), "motion model options: " + p[0] + "; " + p[1]);
+  }
 }
 
 }  // namespace

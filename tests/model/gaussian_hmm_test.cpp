@@ -121,7 +121,7 @@ TEST_P(GaussianHmmTraining, SequenceGroupingIsBitIdentical) {
   std::vector<MatrixXd> data;
   for (const MatrixXd& s : training_data(4)) data.push_back(s);
   const std::vector<MatrixXd> more = training_data(5);  // 300 frames each
-  for (std::size_t k = 0; k < 5; ++k)  // 190, 215, 240, 265 and 290 frames
+  for (std::size_t k = 0; k < 5; ++k)                   // 190, 215, 240, 265 and 290 frames
     data.push_back(more[k].topRows(25 * static_cast<Eigen::Index>(data.size()) + 40));
   ASSERT_EQ(data.size(), 11u);
   const std::string one = GaussianHmm::train(data, options_for(4, 1, GetParam())).to_json().dump();
@@ -214,17 +214,39 @@ TEST(GaussianHmm, ValidationListsEveryProblem) {
   o.baum_welch.tolerance = -1.0;
   o.baum_welch.threads = -2;
   o.baum_welch.transition_floor = 1.5;
+  EXPECT_EQ(o.problems().size(), 4u);
   try {
-    validate(o);
+    o.validate();
     FAIL() << "expected InvalidArgument";
   } catch (const InvalidArgument& e) {
     const std::string m = e.what();
+    EXPECT_EQ(m.rfind("invalid HMM training options: ", 0), 0u) << m;
     EXPECT_NE(m.find("states must be ≥ 1, got 0"), std::string::npos) << m;
     EXPECT_NE(m.find("tolerance"), std::string::npos) << m;
     EXPECT_NE(m.find("threads"), std::string::npos) << m;
     EXPECT_NE(m.find("transition_floor"), std::string::npos) << m;
   }
   EXPECT_THROW(GaussianHmm::train(training_data(1), o), InvalidArgument);
+}
+
+// The refit's own problems, each named; Baum–Welch reports them as its own (without the
+// thread count, which it sets itself).
+TEST(GaussianHmm, RefitOptionsListEveryProblem) {
+  EXPECT_TRUE(EmissionRefitOptions{}.problems().empty());
+  EmissionRefitOptions refit;
+  refit.floor.eigenvalue_floor = 0.0;
+  refit.floor.relative_floor = 0.0;
+  refit.min_state_occupancy = -1.0;
+  refit.threads = -1;
+  const std::vector<std::string> p = refit.problems();
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p[0].rfind("covariance floor must not be zero", 0), 0u) << p[0];
+  EXPECT_EQ(p[1], "min_state_occupancy must be ≥ 0, got -1");
+  EXPECT_EQ(p[2], "threads must be ≥ 0, got -1");
+  EXPECT_THROW(refit.validate(), InvalidArgument);
+  BaumWelchOptions bw;
+  bw.refit = refit;
+  EXPECT_EQ(bw.problems().size(), 2u);
 }
 
 // Degenerate data: training must finish without NaN (or refuse with a clear message).

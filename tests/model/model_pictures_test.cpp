@@ -319,5 +319,27 @@ TEST(ModelPictures, JsonHoldsThePicturesUnderThePageNames) {
   EXPECT_EQ(j["energy_curve"].size(), 3u);
 }
 
+// Every bad option is its own problem, and the pictures refuse them all at once.
+TEST(ModelPictures, OptionsListEveryProblem) {
+  EXPECT_TRUE(ModelPictureOptions{}.problems().empty());
+  ModelPictureOptions options;
+  options.sigma = std::numeric_limits<double>::infinity();
+  options.transition_threshold = 1.0;
+  options.outline_points = 2;
+  options.max_points = 0;
+  const std::vector<std::string> p = options.problems();
+  ASSERT_EQ(p.size(), 4u);
+  EXPECT_EQ(p[0], "sigma must be finite and > 0, got inf");
+  EXPECT_EQ(p[1], "transition threshold must be in [0, 1), got 1");
+  EXPECT_EQ(p[2], "outline points must be ≥ 3, got 2");
+  EXPECT_EQ(p[3], "max points must be ≥ 1, got 0");
+  try {
+    model_pictures(known_space(), two_state_hmm(), {}, options);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("model pictures: sigma must be", 0), 0u) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace duet

@@ -157,12 +157,15 @@ TEST(SplitPoints, BadOptionsAreAllListed) {
   options.element = 0;
   options.min_distance = 0;
   options.threshold = -1.0;
+  EXPECT_TRUE(SplitOptions{}.problems().empty());
+  EXPECT_EQ(options.problems().size(), 3u);
   try {
     find_split_points(planted_curve(), options);
     FAIL() << "no throw";
   } catch (const InvalidArgument& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("element"), std::string::npos) << m;
+    EXPECT_EQ(m.rfind("split options: structuring element length must be ≥ 1 frame, got 0", 0), 0u)
+        << m;
     EXPECT_NE(m.find("minimum distance"), std::string::npos) << m;
     EXPECT_NE(m.find("threshold"), std::string::npos) << m;
   }

@@ -195,9 +195,16 @@ struct ResponseChoiceOptions {
   int blocks = 3;
   int capped_latency = 2;
   int threads = 0;  ///< 0: all cores; the choice does not depend on it
+
+  /// Every problem: those of `base` (DualHmmOptions::problems, named as there), then every
+  /// list to try not empty ("neighbour counts must not be empty"), heading_frames, states,
+  /// dims and neighbour counts ≥ 1, lags finite and ≥ 0, energy in (0, 1] when set, a synthesis
+  /// other than neighbours only with the trellis tried, blocks ≥ 2, capped_latency and
+  /// threads ≥ 0.
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "response choice: …" listing every problem.
+  void validate() const;
 };
-/// Lists every problem in one InvalidArgument.
-void validate(const ResponseChoiceOptions& options);
 
 /// What a command line or a script fixes of the choice (unset: chosen) and the training
 /// settings; to_choice_options makes the options (and validates them).

@@ -40,6 +40,11 @@ struct NeighbourOptions {
   bool within_state = false;  ///< search the decoded state's cluster only
   int lag_frames = 0;         ///< ≥ 0
   double lag_weight = 1.0;    ///< > 0, finite
+
+  /// Every problem ("k must be ≥ 1, got 0"): k ≥ 1, lag_frames ≥ 0, lag_weight finite and > 0.
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "neighbours: …" listing every problem.
+  void validate() const;
 };
 
 /// Options of the whole response. `reconstruct_reduced` (trellis): output x = μ + U y of the
@@ -53,9 +58,13 @@ struct ResponseOptions {
   TrellisOptions trellis;
   SmoothingOptions smoothing;
   bool reconstruct_reduced = true;
+
+  /// Every problem of the parts, each prefixed with its part: "decoder: ", "neighbours: ",
+  /// "trellis: ", "smoothing: " (DecoderOptions::problems and the others).
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "invalid response options: …" listing every problem.
+  void validate() const;
 };
-/// Lists every problem in one InvalidArgument.
-void validate(const ResponseOptions& options);
 
 /// The options as JSON (every field) and back; from_json takes a missing key as its default
 /// and throws ParseError naming `source` and the key for a wrong value.

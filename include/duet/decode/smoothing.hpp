@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <deque>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace duet {
@@ -17,10 +18,13 @@ namespace duet {
 struct SmoothingOptions {
   std::vector<double> weights{1.0, 2.0, 3.0, 2.0, 1.0};
   bool causal = false;
-};
 
-/// Lists every problem in one InvalidArgument (empty, even length, negative, zero sum).
-void validate(const SmoothingOptions& options);
+  /// Every problem ("weight 1 must be ≥ 0, got -2"): weights not empty, an odd number of them,
+  /// each ≥ 0, and a positive sum of those used (causal: the middle one and those before it).
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "invalid smoothing options: …" listing every problem.
+  void validate() const;
+};
 
 /// Frames of look-ahead the filter needs: (weights.size() − 1) / 2 centred, 0 causal.
 int smoothing_lookahead(const SmoothingOptions& options);
@@ -31,7 +35,7 @@ int smoothing_lookahead(const SmoothingOptions& options);
 /// sequence stays constant. Frames come out in order, each as soon as its last tap is known.
 class MovingAverage {
  public:
-  /// Throws InvalidArgument (validate).
+  /// Throws InvalidArgument (SmoothingOptions::validate).
   explicit MovingAverage(SmoothingOptions options);
 
   /// Adds frame number frames_pushed(); returns the smoothed frame that became complete, if any.

@@ -46,10 +46,12 @@ struct DecoderOptions {
   int window = 10;
   WindowStart window_start = WindowStart::ModelPrior;
   std::optional<int> latency_cap;
-};
 
-/// Lists every problem in one InvalidArgument.
-void validate(const DecoderOptions& options);
+  /// Every problem: window T ≥ 2, latency cap ≥ 0 when set.
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "invalid decoder options: …" listing every problem.
+  void validate() const;
+};
 
 /// A streaming decoder. Inputs per frame: the n log-emission values log b_i(o_t). Invariants:
 /// frames are emitted exactly once each, in increasing order, and after finish() every pushed

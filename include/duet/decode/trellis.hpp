@@ -30,8 +30,12 @@ struct TrellisOptions {
   TrellisRule rule = TrellisRule::ShortestPath;
   double smoothness_weight = 1.0;  ///< w ≥ 0 (ShortestPath)
   bool follow_training_order = true;
+
+  /// Every problem: smoothness weight ≥ 0 ("smoothness weight must be ≥ 0, got -1").
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "trellis: …" listing every problem.
+  void validate() const;
 };
-void validate(const TrellisOptions& options);
 
 /// Chooses training frames causally, one per decided frame. Holds whitened copies of every
 /// state's cluster (precomputed once) so a step costs O((r + p) k²) for the thesis's rule and

@@ -38,8 +38,14 @@ struct CombinedHmmOptions {
   double epsilon = 1e-3;
   GaussianHmmOptions part;
   BaumWelchOptions joint;
+
+  /// Every problem: each of states_per_part ≥ 1 ("part 2 must have ≥ 1 state, got 0"), the BIC
+  /// range 1 ≤ min ≤ max when it is used, epsilon in (0, 1), and those of `part` (its `states`
+  /// aside) and `joint`, prefixed "part: " and "joint: ".
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "combined HMM: …" listing every problem.
+  void validate() const;
 };
-void validate(const CombinedHmmOptions& options);
 
 /// What each part contributed: its states occupy [first_state, first_state + states) of the
 /// combined model; `frames` it was trained on (over all sequences); `bic` (states, BIC) for each

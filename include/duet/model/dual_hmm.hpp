@@ -69,8 +69,13 @@ struct DualHmmOptions {
   CoordinateFrame frame = CoordinateFrame::Room;
   BodyFrameSpec body_frame;
   TurnedCopies turned_copies = TurnedCopies::Missing;
+
+  /// Every problem: those of `hmm` and `eigenspace` (named as there, no prefix) and the body
+  /// frame's heading_frames ≥ 1 ("body frame heading_frames must be ≥ 1, got 0").
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "dual HMM: …" listing every problem.
+  void validate() const;
 };
-void validate(const DualHmmOptions& options);
 
 /// Everything a DualHmm holds; also how a hand-set model is built (tests).
 ///

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace duet {
 
@@ -15,6 +16,12 @@ namespace duet {
 struct EigenspaceOptions {
   double energy = 0.90;
   std::optional<int> dims;
+
+  /// Every problem ("energy share must be in (0, 1], got 2"): energy in (0, 1], dims ≥ 1 when
+  /// set (the rank limit depends on the data: Eigenspace::fit checks it).
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "eigenspace options: …" listing every problem.
+  void validate() const;
 };
 
 /// Smallest k (1-based count) with energy_curve[k − 1] ≥ energy − 1e-12 (the slack absorbs the

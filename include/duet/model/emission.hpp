@@ -23,6 +23,13 @@ struct EmissionRefitOptions {
   double min_state_occupancy = 1.0;
   /// Threads for refitting states in parallel (results do not depend on it).
   int threads = 1;
+
+  /// Every problem ("min_state_occupancy must be ≥ 0, got -1"): the floor's eigenvalue_floor
+  /// and relative_floor ≥ 0 and not both 0 (covariances could become singular),
+  /// min_state_occupancy ≥ 0, threads ≥ 0.
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "invalid emission refit options: …" listing every problem.
+  void validate() const;
 };
 
 /// b_j(o): the observation densities of an n-state HMM over d-dimensional frames.

@@ -52,10 +52,13 @@ struct BaumWelchOptions {
   std::uint64_t seed = 1;
   /// Called after each E-step (in the calling thread). Library code never prints.
   std::function<void(const BaumWelchProgress&)> progress;
-};
 
-/// Lists every problem of `options` in one InvalidArgument.
-void validate(const BaumWelchOptions& options);
+  /// Every problem ("max_iterations must be ≥ 0, got -1"): max_iterations, tolerance and
+  /// threads ≥ 0, transition_floor in [0, 1), the refit's (EmissionRefitOptions::problems).
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "invalid Baum-Welch options: …" listing every problem.
+  void validate() const;
+};
 
 /// A state that lost its frames during training and was re-seeded.
 struct ReseedEvent {
@@ -96,9 +99,13 @@ struct GaussianHmmOptions {
   /// EM / Lloyd iterations of the initialising GMM or k-means.
   int initialisation_iterations = 50;
   BaumWelchOptions baum_welch;
+
+  /// Every problem: states ≥ 1, initialisation_iterations ≥ 1, and those of `baum_welch`
+  /// (named as there, without a prefix).
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "invalid HMM training options: …" listing every problem.
+  void validate() const;
 };
-/// Lists every problem of `options` (including those of its BaumWelchOptions) at once.
-void validate(const GaussianHmmOptions& options);
 
 /// A sampled sequence: frames (T × d) and the hidden states that produced them (T).
 struct HmmSample {

@@ -25,11 +25,13 @@ struct MixtureOptions {
   int max_iterations = 200;
   double tolerance = 1e-6;
   std::uint64_t seed = 1;
-};
 
-/// Lists every problem of `options` in one InvalidArgument (components ≥ 1,
-/// max_iterations ≥ 1, tolerance ≥ 0, floors ≥ 0).
-void validate(const MixtureOptions& options);
+  /// Every problem ("components must be at least 1, got 0"): components ≥ 1,
+  /// max_iterations ≥ 1, tolerance ≥ 0, floors ≥ 0.
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "mixture options: …" listing every problem.
+  void validate() const;
+};
 
 /// p(x) = Σ_m w_m N(x; μ_m, Σ_m). Invariant: weights.size() == components.size() (= M),
 /// weights ≥ 0 summing to 1, all components of the same dimension d. Frames are rows.

@@ -30,6 +30,12 @@ struct ModelPictureOptions {
   /// At most this many frames are drawn as points; above it every ⌈N / max⌉-th frame is kept
   /// (a scatter of more points is slow in a browser and no easier to read).
   long max_points = 20000;
+
+  /// Every problem ("sigma must be finite and > 0, got 0"): sigma finite and > 0, transition
+  /// threshold in [0, 1), outline points ≥ 3, max points ≥ 1.
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "model pictures: …" listing every problem.
+  void validate() const;
 };
 
 /// One state's ellipse in the plane of the first two eigen-dimensions.

@@ -37,6 +37,11 @@ struct MotionModelOptions {
   CoordinateFrame frame = CoordinateFrame::Body;
   EigenspaceOptions eigenspace;
   GaussianHmmOptions hmm;
+
+  /// Every problem of `eigenspace` and of `hmm`, named as there (no prefix).
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "motion model options: …" listing every problem.
+  void validate() const;
 };
 
 /// A motion model's eigenspace fitted on its own (the first half of train_motion_model, thesis

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "duet/decode/response.hpp"
@@ -45,9 +46,13 @@ struct SplitOptions {
   int element = 15;
   std::optional<double> threshold;
   int min_distance = 1;
+
+  /// Every problem ("structuring element length must be ≥ 1 frame, got 0"): element ≥ 1,
+  /// min_distance ≥ 1, threshold finite and ≥ 0 when set.
+  std::vector<std::string> problems() const;
+  /// Throws InvalidArgument "split options: …" listing every problem.
+  void validate() const;
 };
-/// Lists every problem (element < 1, min_distance < 1, non-finite or negative threshold).
-void validate(const SplitOptions& options);
 
 /// Layout: `top_hat` has one entry per frame of the curve; `splits` are increasing frame indices
 /// in (0, n), each the first frame of a new part; `peak_heights(i)` is top_hat at splits[i];
