@@ -246,7 +246,13 @@ ResponseOptions to_options(const ResponseFlags& flags, ResponseOptions options,
   try {
     return with_overrides(std::move(options), overrides);
   } catch (const InvalidArgument& e) {
-    problems.emplace_back(e.what());
+    problems.push_back(
+        with_flag_names(e.what(), {{"decoder: window T", "--window"},
+                                   {"decoder: latency cap", "--latency-cap"},
+                                   {"neighbours: k", "--neighbours"},
+                                   {"neighbours: lag_frames", "--lag-frames"},
+                                   {"trellis: smoothness weight", "--trellis-weight"},
+                                   {"smoothing: weights", "--smooth"}}));
   }
   return options;
 }

@@ -193,6 +193,23 @@ TEST_P(RespondBadInput, FailsClearlyAndWritesNothing) {
   }
 }
 
+// Bad response flags are refused together, each under its flag, before anything is written.
+TEST_F(RespondCli, BadResponseFlagsAreNamedByTheirFlags) {
+  TempDir out;
+  std::string output;
+  const int status =
+      run_command(duet() + " respond --model " + quoted(model()) + " --input " + quoted(input()) +
+                      " --window 1 --neighbours 0 --trellis-weight"
+                      " -1 --out " +
+                      quoted(out / "b.csv"),
+                  &output);
+  EXPECT_EQ(status, 2) << output;
+  EXPECT_NE(output.find("--window must be at least 2"), std::string::npos) << output;
+  EXPECT_NE(output.find("--neighbours must be ≥ 1, got 0"), std::string::npos) << output;
+  EXPECT_NE(output.find("--trellis-weight must be ≥ 0, got -1"), std::string::npos) << output;
+  EXPECT_FALSE(std::filesystem::exists(out / "b.csv"));
+}
+
 std::string hhi_csv_with_nan() {
   std::string text = format_pose_csv_header(hhi::joint_names());
   Eigen::VectorXd pose = Eigen::VectorXd::Constant(24, 100.0);
