@@ -21,12 +21,21 @@ struct ConvertArgs {
   MotionReadFlags read;
 };
 
+// What is done to a point clip: exactly the frames asked for dropped (no rest-pose detection:
+// a conversion keeps what the file holds), no gap filling, resampled when --fps is given.
+ClipPreparationOptions preparation(const ConvertArgs& args) {
+  ClipPreparationOptions o;
+  o.drop_first = args.drop_first;
+  o.keep_rest_pose = true;
+  o.fill_gaps = false;
+  if (args.fps != 0.0) o.fps = args.fps;
+  return o;
+}
+
 void validate(const ConvertArgs& args) {
   std::string problems;
-  if (args.fps < 0.0) problems += fmt::format("; --fps must be positive, got {}", args.fps);
-  if (args.drop_first < 0) {
-    problems += fmt::format("; --drop-first must be ≥ 0, got {}", args.drop_first);
-  }
+  for (const std::string& p : preparation(args).problems())
+    problems += "; " + with_flag_names(p, {{"drop_first", "--drop-first"}, {"fps", "--fps"}});
   if (format_from_extension(args.output).empty()) {
     problems += fmt::format("; cannot tell the output format of '{}' (use .csv, .trc or .bvh)",
                             args.output);
@@ -63,13 +72,7 @@ void run(const ConvertArgs& args) {
     convert_skeletal(args, loaded);
     return;
   }
-  MotionClip clip = loaded.clip;
-  if (args.drop_first >= clip.frames()) {
-    throw InvalidArgument(fmt::format("convert: --drop-first {} leaves no frames of {} in {}",
-                                      args.drop_first, clip.frames(), args.input));
-  }
-  clip = slice_frames(clip, args.drop_first);
-  if (args.fps > 0.0) clip = resample(clip, args.fps);
+  MotionClip clip = prepare_motion_clip(loaded.clip, args.input, preparation(args)).clip;
   if (args.normalise) clip = transformed(clip, normalising_transform(clip));
   write_motion(args.output, clip);
 }

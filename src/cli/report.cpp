@@ -37,12 +37,19 @@ struct ReportArgs {
   std::string viewer;
   std::string title = "duet report";
   std::string subtitle;
-  double sigma = 1.0;
-  double min_transition = 0.01;
+  double sigma = ModelPictureOptions{}.sigma;
+  double min_transition = ModelPictureOptions{}.transition_threshold;
   FirstFrameFlags first;
   bool json = false;
   MotionReadFlags read;
 };
+
+ModelPictureOptions picture_options(const ReportArgs& a) {
+  ModelPictureOptions options;
+  options.sigma = a.sigma;
+  options.transition_threshold = a.min_transition;
+  return options;
+}
 
 void validate(const ReportArgs& a) {
   std::vector<std::string> problems;
@@ -59,10 +66,9 @@ void validate(const ReportArgs& a) {
   if (!a.captions.empty() && a.captions.size() != a.stills.size())
     problems.push_back(fmt::format("--captions gives {} captions for {} --stills (one each)",
                                    a.captions.size(), a.stills.size()));
-  if (!(a.sigma > 0.0 && a.sigma <= 5.0))
-    problems.push_back(fmt::format("--sigma must be in (0, 5], got {}", a.sigma));
-  if (!(a.min_transition >= 0.0 && a.min_transition < 1.0))
-    problems.push_back(fmt::format("--min-transition must be in [0, 1), got {}", a.min_transition));
+  for (const std::string& p : picture_options(a).problems())
+    problems.push_back(
+        with_flag_names(p, {{"sigma", "--sigma"}, {"transition threshold", "--min-transition"}}));
   a.first.to_options(std::nullopt, problems);
   // Input files that are missing are listed now, with the options, rather than one at a time.
   const auto check_files = [&](const std::vector<std::string>& files, const char* option) {
@@ -214,10 +220,7 @@ void run(const ReportArgs& a) {
     content.metrics[section_name(content.metrics, path)] = read_metrics(path);
   for (const auto& path : a.errors) content.error_charts.push_back(read_error_csv(path));
   if (!a.model.empty()) {
-    ModelPictureOptions options;
-    options.sigma = a.sigma;
-    options.transition_threshold = a.min_transition;
-    content.models.push_back(pictures_of(a, options));
+    content.models.push_back(pictures_of(a, picture_options(a)));
   }
   for (std::size_t i = 0; i < a.stills.size(); ++i) {
     std::string caption =

@@ -36,10 +36,11 @@ struct ViewArgs {
 
 void validate(const ViewArgs& args, bool fps_given) {
   std::vector<std::string> problems;
-  if (fps_given && !(args.fps > 0.0))
-    problems.push_back(fmt::format("--fps must be > 0, got {}", args.fps));
-  if (args.drop_first < 0)
-    problems.push_back(fmt::format("--drop-first must be ≥ 0, got {}", args.drop_first));
+  ClipPreparationOptions preparation;
+  preparation.drop_first = args.drop_first;
+  if (fps_given) preparation.fps = args.fps;
+  for (const std::string& p : preparation.problems())
+    problems.push_back(with_flag_names(p, {{"drop_first", "--drop-first"}, {"fps", "--fps"}}));
   const fs::path out(args.out);
   if (fs::is_directory(out))
     problems.push_back(fmt::format("--out '{}' is a folder; give the page's file name", args.out));

@@ -33,11 +33,7 @@ TrackingSessionOptions live_tracking_options() {
 std::vector<std::string> LiveLoopOptions::problems() const {
   std::vector<std::string> out;
   for (const std::string& p : tracking.problems()) out.push_back("tracking: " + p);
-  try {
-    response.validate();
-  } catch (const InvalidArgument& e) {
-    out.push_back(fmt::format("response: {}", e.what()));
-  }
+  for (const std::string& p : response.problems()) out.push_back("response: " + p);
   for (const std::string& p : compositor.problems()) out.push_back("compositor: " + p);
   if (!scene_from_model.rotation.allFinite() || !scene_from_model.translation_mm.allFinite())
     out.emplace_back("scene_from_model must be finite");
