@@ -19,6 +19,7 @@
 #include "duet/model/combined_hmm.hpp"
 #include "duet/model/model_file.hpp"
 #include "duet/model/motion_model.hpp"
+#include "duet/render/synthetic_footage.hpp"
 #include "duet/track/tracking_evaluation.hpp"
 #include "eval.hpp"
 #include "plot.hpp"
@@ -129,14 +130,18 @@ ParsedLists validate(const EvalCombinedArgs& a) {
   if (a.bic == !a.states_per_part.empty()) {
     problems.push_back("give exactly one of --states-per-part n1,n2,… and --bic");
   }
-  if (a.iterations < 1) problems.push_back("--iterations must be ≥ 1");
+  BaumWelchOptions iterations;  // the cap of the parts' training and of the joint one
+  iterations.max_iterations = a.iterations;
+  for (const std::string& p : iterations.problems())
+    if (p.starts_with("max_iterations "))
+      problems.push_back(with_flag_names(p, {{"max_iterations", "--iterations"}}));
   if (a.track_frames < 0)
     problems.push_back(fmt::format("--track-frames must be ≥ 0, got {}", a.track_frames));
   for (std::string& p : annealing_flag_problems(a.layers, a.particles))
     problems.push_back(std::move(p));
   if (a.threads < 0) problems.push_back(fmt::format("--threads must be ≥ 0, got {}", a.threads));
-  if (!(a.noise >= 0.0 && a.noise <= 1.0))
-    problems.push_back(fmt::format("--noise is a flip probability in [0, 1], got {}", a.noise));
+  for (const std::string& p : SilhouetteNoise{a.noise, 0.0}.problems())
+    problems.push_back(with_flag_names(p, {{"flip probability", "--noise"}}));
   if (!a.no_track && a.frame != "body") {
     problems.push_back("tracking needs body-frame models: --frame body, or --no-track");
   }

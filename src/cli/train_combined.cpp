@@ -48,7 +48,11 @@ void run(const TrainCombinedArgs& a) {
   if (a.bic == !a.states_per_part.empty()) {
     problems.push_back("give exactly one of --states-per-part n1,n2,… and --bic");
   }
-  if (a.iterations < 1) problems.push_back("--iterations must be ≥ 1");
+  BaumWelchOptions iterations;  // the cap of the parts' training and of the joint one
+  iterations.max_iterations = a.iterations;
+  for (const std::string& p : iterations.problems())
+    if (p.starts_with("max_iterations "))
+      problems.push_back(with_flag_names(p, {{"max_iterations", "--iterations"}}));
   const std::vector<long> given_splits =
       a.split == "auto" ? std::vector<long>{} : parse_integer_list(a.split, "--split", 1, problems);
   const std::vector<long> given_states =

@@ -39,20 +39,31 @@ struct TrainHmmArgs {
   MotionReadFlags read;
 };
 
+// The library's options the flags give (--frame and --covariance are checked by their parser).
+MotionModelOptions to_options(const TrainHmmArgs& a) {
+  MotionModelOptions options;
+  options.frame = parse_coordinate_frame(a.frame);
+  options.eigenspace.energy = a.energy;
+  if (a.dims != 0) options.eigenspace.dims = a.dims;
+  options.hmm.states = a.states;
+  options.hmm.covariance = a.covariance == "diag" ? CovarianceType::Diagonal : CovarianceType::Full;
+  options.hmm.baum_welch.max_iterations = a.iterations;
+  options.hmm.baum_welch.tolerance = a.tolerance;
+  options.hmm.baum_welch.threads = a.threads;
+  options.hmm.baum_welch.seed = a.seed;
+  return options;
+}
+
 void validate_args(const TrainHmmArgs& a) {
   std::vector<std::string> problems;
   a.first.to_options(a.fps, problems);  // --fps, --drop-first, --keep-rest-pose
-  if (!(a.energy > 0.0 && a.energy <= 1.0)) {
-    problems.push_back(fmt::format("--energy must be in (0, 1], got {}", a.energy));
-  }
-  if (a.dims < 0) problems.push_back(fmt::format("--dims must be ≥ 1, got {}", a.dims));
-  if (a.states < 1) problems.push_back(fmt::format("--states must be ≥ 1, got {}", a.states));
-  if (a.iterations < 1) {
-    problems.push_back(fmt::format("--iterations must be ≥ 1, got {}", a.iterations));
-  }
-  if (!(a.tolerance >= 0.0))
-    problems.push_back(fmt::format("--tol must be ≥ 0, got {}", a.tolerance));
-  if (a.threads < 0) problems.push_back(fmt::format("--threads must be ≥ 0, got {}", a.threads));
+  for (const std::string& p : to_options(a).problems())
+    problems.push_back(with_flag_names(p, {{"energy share", "--energy"},
+                                           {"dims", "--dims"},
+                                           {"states", "--states"},
+                                           {"max_iterations", "--iterations"},
+                                           {"tolerance", "--tol"},
+                                           {"threads", "--threads"}}));
   if (!problems.empty()) throw InvalidArgument(fmt::format("{}", fmt::join(problems, "; ")));
 }
 
@@ -122,16 +133,7 @@ void run(const TrainHmmArgs& args) {
     total_frames += clip.frames();
   }
 
-  MotionModelOptions options;
-  options.frame = parse_coordinate_frame(a.frame);
-  options.eigenspace.energy = a.energy;
-  if (a.dims > 0) options.eigenspace.dims = a.dims;
-  options.hmm.states = a.states;
-  options.hmm.covariance = a.covariance == "diag" ? CovarianceType::Diagonal : CovarianceType::Full;
-  options.hmm.baum_welch.max_iterations = a.iterations;
-  options.hmm.baum_welch.tolerance = a.tolerance;
-  options.hmm.baum_welch.threads = a.threads;
-  options.hmm.baum_welch.seed = a.seed;
+  MotionModelOptions options = to_options(a);
   ProgressBar bar("training HMM", a.iterations);
   options.hmm.baum_welch.progress = [&bar](const BaumWelchProgress& p) { bar.update(p.iteration); };
   BaumWelchReport report;
