@@ -11,9 +11,7 @@ function(duet_set_warnings target)
     target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
       # OpenCV's headers mix enum types in arithmetic; GCC 12 warns about it in C++20.
-      # -Wrestrict: GCC 12 false positives inside std::string at -O3 (GCC bug 105329).
-      target_compile_options(${target} PRIVATE -Wshadow=local -Wno-deprecated-enum-enum-conversion
-                                               -Wno-restrict)
+      target_compile_options(${target} PRIVATE -Wshadow=local -Wno-deprecated-enum-enum-conversion)
     else()
       target_compile_options(${target} PRIVATE -Wshadow-uncaptured-local
                                                -Wno-deprecated-enum-enum-conversion)

@@ -2,11 +2,6 @@
 // input to every command that loads it: `duet respond --model` (a dual model) and `duet score
 // --model` (an hmm model) both exit 3 with one line naming the file and the key, and write
 // nothing. The same files unbroken are answered (exit 0), so the 3 is the covariance's doing.
-// GCC 12 reports a false -Wrestrict in std::operator+(const char*, std::string&&) (GCC bug
-// 105651); the command lines below are built that way.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 
 #include <gtest/gtest.h>
 

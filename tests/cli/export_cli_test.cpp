@@ -2,11 +2,6 @@
 // trial's positions fitted onto its own skeleton come back through the BVH reader; CSV and TRC
 // copies; a BVH without a skeleton, names that match no joint and an unreadable skeleton are
 // refused with a clear message, the right exit status and no output.
-// GCC 12 reports a false -Wrestrict in std::operator+(const char*, std::string&&) (GCC bug
-// 105651); this file builds command lines that way.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 
 #include <gtest/gtest.h>
 

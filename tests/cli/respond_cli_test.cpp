@@ -2,11 +2,6 @@
 // pairs: a CMU handshake model (its BVH T-pose dropped), an hhi handshake model,
 // every decoder writing B's points for every input frame, streaming equal to batch, bad inputs
 // refused with a clear message and no output, and the evaluation's JSON contract.
-// GCC 12 reports a false -Wrestrict in std::operator+(const char*, std::string&&) (GCC bug
-// 105651); this file builds many command lines that way.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 
 #include <gtest/gtest.h>
 

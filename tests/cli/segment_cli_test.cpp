@@ -4,11 +4,6 @@
 // plots and parts it writes, the combined model loading in `model show` and scoring in `score`,
 // the evaluation's JSON (its summaries recomputed from its per-frame arrays), and bad
 // parameters refused with a clear message, a non-zero exit and no output.
-// GCC 12 reports a false -Wrestrict in std::operator+(const char*, std::string&&) (GCC bug
-// 105651); this file builds many command lines that way.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 
 #include <gtest/gtest.h>
 

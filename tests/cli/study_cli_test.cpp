@@ -3,11 +3,6 @@
 // names, a key in key/ that maps every clip to its pair and condition exactly once, an answer
 // sheet with a row a clip; the same seed gives the same key, another seed another order; bad
 // options and unreadable pairs leave nothing behind.
-// GCC 12 reports a false -Wrestrict in std::operator+(const char*, std::string&&) (GCC bug
-// 105651); this file builds command lines that way.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 
 #include <gtest/gtest.h>
 

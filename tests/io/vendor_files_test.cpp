@@ -204,7 +204,9 @@ TEST(UniqueNamesAtScale, ManyRepeatsOfOneLabelAreNumberedInOrder) {
 // report, nothing renamed.
 TEST(UniqueNamesAtScale, ManyDistinctNamesAreLeftAlone) {
   std::vector<std::string> names;
-  for (int i = 1; i <= 65535; ++i) names.push_back("P" + std::to_string(i));
+  // Appended, not "P" + std::to_string(i): GCC 12 warns falsely about that operator+ at -O3
+  // (-Wrestrict, GCC bug 105329).
+  for (int i = 1; i <= 65535; ++i) names.push_back(std::string("P").append(std::to_string(i)));
   const std::vector<std::string> before = names;
   EXPECT_TRUE(make_point_names_unique(names).empty());
   EXPECT_EQ(names, before);
