@@ -56,6 +56,10 @@ void add_tracker_flags(CLI::App* command, TrackerFlags& flags) {
                   "velocity: 1; default {} = off)",
                   t.ground_velocity_gain));
   command->add_option(
+      "--velocity-delay", t.ground_velocity_delay_s,
+      fmt::format("seconds after the start before --velocity-gain acts (default {})",
+                  t.ground_velocity_delay_s));
+  command->add_option(
       "--scale-sigma", t.sigma_scale,
       fmt::format("diffusion of the person's size (x the model's) per frame, 0 = hold the start's "
                   "(default {})",
@@ -80,6 +84,7 @@ std::string named_by_tracker_flags(const std::string& message) {
                                    {"ground weight", "--ground-weight"},
                                    {"foot weight", "--foot-weight"},
                                    {"ground velocity gain", "--velocity-gain"},
+                                   {"ground velocity delay", "--velocity-delay"},
                                    {"scale sigma", "--scale-sigma"}});
 }
 }  // namespace

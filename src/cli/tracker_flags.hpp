@@ -24,7 +24,7 @@ struct TrackerFlags {
 
 /// --layers, --particles, --threads, --seed, and --edge-weight, --region-weight,
 /// --coverage-weight, --prior-weight, --prior-pull, --ground-weight, --foot-weight,
-/// --velocity-gain, --scale-sigma,
+/// --velocity-gain, --velocity-delay, --scale-sigma,
 /// --survival-rate.
 void add_tracker_flags(CLI::App* command, TrackerFlags& flags);
 /// Appends "; …" for every setting out of range: the library's checks (BodyTrackerOptions::

@@ -122,6 +122,7 @@ std::vector<std::string> BodyTrackerOptions::problems() const {
         std::pair{"coefficient sigma", sigma_coefficients},
         std::pair{"ground weight", ground_weight}, std::pair{"foot weight", foot_weight},
         std::pair{"ground velocity gain", ground_velocity_gain},
+        std::pair{"ground velocity delay", ground_velocity_delay_s},
         std::pair{"maximum ground speed", max_ground_speed_mm_s}}) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
       problems.push_back(fmt::format("{} must be finite and ≥ 0, got {}", name, value));
@@ -591,6 +592,7 @@ void BodyTracker::initialise(const BodyState& start) {
   filter_.initialise(particle, spread);
   last_ground_mm_ = Eigen::Vector2d(start.x_mm, start.z_mm);
   ground_step_mm_.setZero();
+  frames_since_start_ = 0;
   BodyVertexMatrix vertices;
   vertices_into(start, vertices);
   foot_height_mm_ = lowest_foot_mm(vertices);
@@ -742,7 +744,13 @@ TrackedFrame BodyTracker::track(const TrackingObservation& observation) {
   for (Eigen::Index i = 0; i < model_.eigenspace.dims(); ++i) {
     sigma[kStateHeader + i] = options_.sigma_coefficients * std::sqrt(std::max(lambda[i], 0.0));
   }
-  particle_model_->set_drift(options_.ground_velocity_gain * ground_step_mm_);
+  const bool predicting = static_cast<double>(frames_since_start_) >=
+                          options_.ground_velocity_delay_s * model_.fps - 1e-9;
+  const Eigen::Vector2d drift =
+      predicting ? Eigen::Vector2d(options_.ground_velocity_gain * ground_step_mm_)
+                 : Eigen::Vector2d::Zero();
+  particle_model_->set_drift(drift);
+  ++frames_since_start_;
   TrackedFrame frame;
   const Particle estimate = filter_.step(*particle_model_, sigma, &frame.report);
   particle_model_->set_observation(nullptr);

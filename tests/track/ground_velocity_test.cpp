@@ -29,6 +29,8 @@ TEST(GroundVelocity, OptionsAreValidated) {
   EXPECT_THROW(options.validate(), InvalidArgument);
   options.max_ground_speed_mm_s = 3000.0;
   EXPECT_NO_THROW(options.validate());
+  options.ground_velocity_delay_s = -1.0;
+  EXPECT_THROW(options.validate(), InvalidArgument);
 }
 
 TEST(GroundVelocity, LowersTheGroundErrorOfAWalkerAtLowFrameRate) {
@@ -53,7 +55,7 @@ TEST(GroundVelocity, LowersTheGroundErrorOfAWalkerAtLowFrameRate) {
   const Camera camera = evaluation_camera(clip, EvaluationView{});
   SyntheticTrackingOptions synthetic;
   synthetic.start_from_truth = true;
-  const auto ground_error = [&](double gain) {
+  const auto ground_error = [&](double gain, double delay_s = 0.0) {
     double total = 0.0;
     long counted = 0;
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
@@ -62,6 +64,7 @@ TEST(GroundVelocity, LowersTheGroundErrorOfAWalkerAtLowFrameRate) {
       o.annealing.particles = 128;
       o.annealing.seed = seed;
       o.ground_velocity_gain = gain;
+      o.ground_velocity_delay_s = delay_s;
       const TrackingEvaluation e = evaluate_tracking(clip, camera, model, o, synthetic);
       const auto& names = e.truth_vertices.point_names;
       const Eigen::Index pelvis = std::find(names.begin(), names.end(), "pelvis") - names.begin();
@@ -78,6 +81,13 @@ TEST(GroundVelocity, LowersTheGroundErrorOfAWalkerAtLowFrameRate) {
   RecordProperty("ground_error_mm", fmt::format("{:.0f} off, {:.0f} with gain 1", off, on));
   // Measured: 268 mm off, 78 with gain 1 (106 with 0.5).
   EXPECT_LT(on, 0.7 * off) << "pelvis ground error " << off << " mm off, " << on << " mm on";
+  // A delay longer than the clip (20 frames at 7.5 frames/s: 2.7 s) leaves the prediction off
+  // for every frame: the same track as gain 0, to the bit.
+  EXPECT_EQ(ground_error(1.0, 10.0), off);
+  // A delay of one second holds it back for the first 8 frames only.
+  const double delayed = ground_error(1.0, 1.0);
+  EXPECT_NE(delayed, off);
+  EXPECT_NE(delayed, on);
 }
 
 }  // namespace

@@ -127,6 +127,9 @@ struct BodyTrackerOptions {
   /// pose alone, so a walker's 190 mm a frame at 7 frames/s is left to the diffusion
   /// (sigma_ground_mm). 0 switches it off; 1 is a full constant-velocity step.
   double ground_velocity_gain = 0.0;
+  /// The prediction starts only this long (s) after the start: the first frames' estimates
+  /// settle the start's position, and their steps are the start's errors, not the walk.
+  double ground_velocity_delay_s = 0.0;
   double max_ground_speed_mm_s = 3000.0;
   double sigma_height_mm = 10.0;
   double sigma_heading_rad = 0.15;
@@ -237,6 +240,7 @@ class BodyTracker {
   std::optional<FootReference> frame_foot_;        // this frame's, while track() runs
   std::optional<Eigen::Vector2d> last_ground_mm_;  // the previous frame's estimate (x, z)
   Eigen::Vector2d ground_step_mm_ = Eigen::Vector2d::Zero();  // recent step a frame (x, z)
+  long frames_since_start_ = 0;                               // tracked since initialise()
 };
 
 /// Huber's ρ on Δ / scale (u² for |u| ≤ 1, 2|u| − 1 beyond), held at its value at `cap_mm`
