@@ -757,7 +757,9 @@ TrackedFrame BodyTracker::track(const TrackingObservation& observation) {
   frame_foot_.reset();
   frame.state = to_state(estimate);
   const Eigen::Vector2d ground(frame.state.x_mm, frame.state.z_mm);
-  if (last_ground_mm_) {
+  // The step is averaged from the first predicted frame on: the settling frames' jumps are the
+  // start's errors, not the walk.
+  if (last_ground_mm_ && predicting) {
     ground_step_mm_ = 0.5 * (ground_step_mm_ + (ground - *last_ground_mm_));
     const double longest = options_.max_ground_speed_mm_s / model_.fps;
     if (ground_step_mm_.norm() > longest) ground_step_mm_ *= longest / ground_step_mm_.norm();

@@ -127,8 +127,9 @@ struct BodyTrackerOptions {
   /// pose alone, so a walker's 190 mm a frame at 7 frames/s is left to the diffusion
   /// (sigma_ground_mm). 0 switches it off; 1 is a full constant-velocity step.
   double ground_velocity_gain = 0.0;
-  /// The prediction starts only this long (s) after the start: the first frames' estimates
-  /// settle the start's position, and their steps are the start's errors, not the walk.
+  /// The prediction starts only this long (s) after the start, and the step it uses is averaged
+  /// from then on: the first frames' estimates settle the start's position, and their steps are
+  /// the start's errors, not the walk.
   double ground_velocity_delay_s = 0.0;
   double max_ground_speed_mm_s = 3000.0;
   double sigma_height_mm = 10.0;
