@@ -86,7 +86,7 @@ video: a video file or a folder of frames in name order; with silhouettes=True a
 camera: the camera file (JSON, duet calibrate) or a Tsai calibration (.xml).
 model: a duet.GaussianHmm in the body frame (GaussianHmm.fit(..., frame="body")) or its file.
 method: background subtraction, "horprasert" or "mog2", trained on a temporal median of
-    median_frames frames of the footage itself.
+    median_frames (≥ 3) frames of the footage itself.
 max_frames: stop after this many (0: all). layers, particles: the annealed particle filter's
     M x N; threads (0: all cores; results do not change), seed.
 init: (x_mm, z_mm, heading_deg) ground position and heading of the first frame (None: found
