@@ -127,9 +127,10 @@ void run(const StudyArgs& a) {
   if (a.width < 16 || a.height < 16)
     problems.push_back(
         fmt::format("--width and --height must be ≥ 16, got {}×{}", a.width, a.height));
-  PointLightStyle checked_style;
-  checked_style.radius_px = a.radius;
-  for (const std::string& p : checked_style.problems())
+  PointLightStyle style;
+  style.radius_px = a.radius;
+  if (a.colour_b) style.colour_b = cv::Vec3b(0, 160, 255);  // orange (BGR)
+  for (const std::string& p : style.problems())
     problems.push_back(with_flag_names(p, {{"radius", "--radius"}}));
   if (a.frames < 0) problems.push_back(fmt::format("--frames must be ≥ 0, got {}", a.frames));
   ResponseFlags standard_flags = a.response, windowed_flags = a.response;
@@ -199,10 +200,6 @@ void run(const StudyArgs& a) {
   for (std::size_t p = 0; p < pairs.size(); ++p)
     for (const char* condition : kConditions) clips.push_back({static_cast<int>(p + 1), condition});
   const std::vector<std::size_t> order = shuffled_order(clips.size(), a.seed);
-
-  PointLightStyle style;
-  style.radius_px = a.radius;
-  if (a.colour_b) style.colour_b = cv::Vec3b(0, 160, 255);  // orange (BGR)
 
   const fs::path absolute = fs::absolute(out).lexically_normal();
   FolderGuard temporary;
